@@ -1,0 +1,153 @@
+//! The paper's kinematic model with slip and skid, eq. (6):
+//!
+//! ```text
+//! ẋ = (v − η_v) cos θ − (μ + d θ̇) sin θ
+//! ẏ = (v − η_v) sin θ + (μ + d θ̇) cos θ
+//! θ̇ = w − η_w
+//! ```
+//!
+//! integrated with classical RK4, the command held over the step and the
+//! disturbances evaluated at the RK4 stage times.
+
+use super::{Command, Measurement, Plant, PlantError, Truth};
+use crate::signal::Signal;
+
+/// The kinematic plant of eq. (6), disturbed by the signals `η_v(t), η_w(t), μ(t)`.
+#[derive(Clone, Debug)]
+pub struct KinematicPlant {
+    /// Offset of P ahead of the axle centre, m.
+    pub d: f64,
+    /// `η_v(t)`, m/s.
+    pub eta_v: Signal,
+    /// `η_w(t)`, rad/s.
+    pub eta_w: Signal,
+    /// `μ(t)`, m/s.
+    pub mu: Signal,
+    state: [f64; 3],
+    t: f64,
+    last: Command,
+}
+
+impl KinematicPlant {
+    /// A plant with P at `start = (x, y, θ)` at `t = 0`.
+    pub fn new(d: f64, start: [f64; 3], eta_v: Signal, eta_w: Signal, mu: Signal) -> Self {
+        Self { d, eta_v, eta_w, mu, state: start, t: 0.0, last: Command::default() }
+    }
+
+    /// Right-hand side of eq. (6).
+    #[inline]
+    fn rate(&self, t: f64, s: &[f64; 3], cmd: Command) -> [f64; 3] {
+        let theta_dot = cmd.w - self.eta_w.value(t);
+        let u = cmd.v - self.eta_v.value(t);
+        let lat = self.mu.value(t) + self.d * theta_dot;
+        let (sn, cs) = s[2].sin_cos();
+        [u * cs - lat * sn, u * sn + lat * cs, theta_dot]
+    }
+
+    /// The state `(x, y, θ)` of P.
+    pub fn state(&self) -> [f64; 3] {
+        self.state
+    }
+
+    /// Places P at `pose` (used by replays).
+    pub fn set_state(&mut self, pose: [f64; 3]) {
+        self.state = pose;
+    }
+}
+
+impl Plant for KinematicPlant {
+    fn d(&self) -> f64 {
+        self.d
+    }
+
+    fn time(&self) -> f64 {
+        self.t
+    }
+
+    fn measure(&self) -> Measurement {
+        let r = self.rate(self.t, &self.state, self.last);
+        Measurement {
+            x: self.state[0],
+            y: self.state[1],
+            theta: self.state[2],
+            vx: r[0],
+            vy: r[1],
+            yaw_rate: r[2],
+        }
+    }
+
+    fn truth(&self) -> Truth {
+        Truth { eta_v: self.eta_v.value(self.t), eta_w: self.eta_w.value(self.t), mu: self.mu.value(self.t) }
+    }
+
+    fn step(&mut self, cmd: Command, dt: f64) -> Result<(), PlantError> {
+        let (t, s) = (self.t, self.state);
+        let k1 = self.rate(t, &s, cmd);
+        let s2 = [s[0] + 0.5 * dt * k1[0], s[1] + 0.5 * dt * k1[1], s[2] + 0.5 * dt * k1[2]];
+        let k2 = self.rate(t + 0.5 * dt, &s2, cmd);
+        let s3 = [s[0] + 0.5 * dt * k2[0], s[1] + 0.5 * dt * k2[1], s[2] + 0.5 * dt * k2[2]];
+        let k3 = self.rate(t + 0.5 * dt, &s3, cmd);
+        let s4 = [s[0] + dt * k3[0], s[1] + dt * k3[1], s[2] + dt * k3[2]];
+        let k4 = self.rate(t + dt, &s4, cmd);
+        for i in 0..3 {
+            self.state[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        self.t = t + dt;
+        self.last = cmd;
+        if !(self.state.iter().all(|v| v.is_finite())) {
+            return Err(PlantError::Diverged { t: self.t, reason: format!("non-finite pose {:?}", self.state) });
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn straight_run_without_disturbance_is_exact() {
+        let z = Signal::constant(0.0);
+        let mut p = KinematicPlant::new(0.1, [0.0, 0.0, 0.0], z.clone(), z.clone(), z);
+        for _ in 0..1000 {
+            p.step(Command { v: 2.0, w: 0.0 }, 1e-3).unwrap();
+        }
+        assert!((p.state()[0] - 2.0).abs() < 1e-12 && p.state()[1].abs() < 1e-15);
+    }
+
+    #[test]
+    fn constant_command_traces_a_circle_of_radius_v_over_w() {
+        // Without slip the axle centre runs on a circle of radius v/w; P lies d
+        // ahead of it, so P's circle has radius √((v/w)² + d²) about the same centre.
+        let z = Signal::constant(0.0);
+        let (v, w, d): (f64, f64, f64) = (1.0, 0.5, 0.2);
+        let mut p = KinematicPlant::new(d, [d, 0.0, 0.0], z.clone(), z.clone(), z);
+        let (cx, cy) = (0.0, v / w);
+        let r = ((v / w).powi(2) + d * d).sqrt();
+        for _ in 0..10_000 {
+            p.step(Command { v, w }, 1e-3).unwrap();
+            let s = p.state();
+            assert!(((s[0] - cx).hypot(s[1] - cy) - r).abs() < 1e-9);
+        }
+        assert!((p.state()[2] - 5.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn measured_velocity_is_eq6_and_truth_is_the_signals() {
+        let mut p = KinematicPlant::new(
+            0.1,
+            [0.0, 0.0, 0.3],
+            Signal::constant(0.2),
+            Signal::constant(0.1),
+            Signal::constant(-0.4),
+        );
+        p.step(Command { v: 1.0, w: 0.5 }, 1e-3).unwrap();
+        let m = p.measure();
+        let th = p.state()[2];
+        let lat = -0.4 + 0.1 * 0.4;
+        assert!((m.vx - (0.8 * th.cos() - lat * th.sin())).abs() < 1e-12);
+        assert!((m.vy - (0.8 * th.sin() + lat * th.cos())).abs() < 1e-12);
+        assert!((m.yaw_rate - 0.4).abs() < 1e-12);
+        assert_eq!(p.truth(), Truth { eta_v: 0.2, eta_w: 0.1, mu: -0.4 });
+    }
+}
