@@ -18,3 +18,7 @@ pub mod reference;
 pub mod rng;
 pub mod signal;
 pub mod sim;
+pub mod controller;
+pub mod observer;
+pub mod output;
+pub mod world;

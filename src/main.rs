@@ -1,1 +1,164 @@
-fn main() {}
+//! The `skidpad` command line. Exit codes: 0 success; 1 an I/O or other
+//! runtime error; 2 a usage error or an invalid world file; 3 a run that
+//! stopped early (diverged): its outputs up to the stop are still written.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+
+use skidpad::output;
+use skidpad::sim::{Simulation, summarize};
+use skidpad::world::{self, World, WorldError, builtin};
+
+/// Simulator and test bench for differential-drive robots that slip and skid.
+#[derive(Parser)]
+#[command(name = "skidpad", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a world and write trace.csv, summary.json and SVG plots.
+    Run {
+        /// A world file, or the name of a built-in world (see `skidpad worlds`).
+        /// Default: the built-in paper world.
+        world: Option<String>,
+        /// Output folder. Default: out/<world name>.
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Skip the SVG plots.
+        #[arg(long)]
+        no_plots: bool,
+        /// Print nothing on success.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Check world files; prints one line per file, exits 2 if any is invalid.
+    Validate {
+        /// World files or built-in names.
+        #[arg(required = true)]
+        files: Vec<String>,
+    },
+    /// Print the JSON Schema of the world format.
+    Schema,
+    /// List the built-in worlds.
+    Worlds,
+}
+
+/// A failure with its exit code.
+struct Failure {
+    code: u8,
+    error: anyhow::Error,
+}
+
+impl<E: Into<anyhow::Error>> From<E> for Failure {
+    fn from(e: E) -> Self {
+        let error = e.into();
+        let code = if error.downcast_ref::<WorldError>().is_some() { 2 } else { 1 };
+        Failure { code, error }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(code) => ExitCode::from(code),
+        Err(f) => {
+            eprintln!("Error: {:#}", f.error);
+            ExitCode::from(f.code)
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<u8, Failure> {
+    match cli.command {
+        Command::Run { world, out, no_plots, quiet } => cmd_run(world.as_deref(), out, no_plots, quiet),
+        Command::Validate { files } => Ok(cmd_validate(&files)),
+        Command::Schema => {
+            println!("{}", world::schema_json());
+            Ok(0)
+        }
+        Command::Worlds => {
+            for (name, text) in builtin::BUILTIN {
+                let w = world::parse_world(text, name).context("a built-in world is invalid")?;
+                let marker = if *name == builtin::DEFAULT_WORLD { " (default)" } else { "" };
+                println!("{name}{marker}\n    {}", w.description);
+            }
+            Ok(0)
+        }
+    }
+}
+
+/// Loads a world from a file path or a built-in name.
+fn load(spec: &str) -> Result<World, Failure> {
+    let path = Path::new(spec);
+    if path.exists() {
+        return Ok(world::load_world(path)?);
+    }
+    if let Some(text) = builtin::find(spec) {
+        return Ok(world::parse_world(text, spec)?);
+    }
+    Err(Failure {
+        code: 2,
+        error: anyhow::anyhow!("{spec}: no such file and no built-in world of that name (`skidpad worlds` lists them)"),
+    })
+}
+
+fn cmd_validate(files: &[String]) -> u8 {
+    let mut code = 0;
+    for f in files {
+        match load(f) {
+            Ok(w) => println!("ok: {f} ({})", w.name),
+            Err(e) => {
+                eprintln!("Error: {:#}", e.error);
+                code = code.max(e.code);
+            }
+        }
+    }
+    code
+}
+
+fn cmd_run(spec: Option<&str>, out: Option<PathBuf>, no_plots: bool, quiet: bool) -> Result<u8, Failure> {
+    let world = load(spec.unwrap_or(builtin::DEFAULT_WORLD))?;
+    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&world.name));
+    let sim = Simulation::new(&world).with_context(|| format!("world {} cannot run", world.name))?;
+    let run = sim.run();
+    let summary = summarize(&world, &run);
+    output::ensure_dir(&dir)?;
+    output::write_atomic(&dir.join("trace.csv"), &output::trace_csv(&run.trace))?;
+    output::write_atomic(&dir.join("summary.json"), &output::summary_json(&summary))?;
+    if !no_plots {
+        write_plots(&dir, &run.trace, &summary)?;
+    }
+    if !quiet {
+        print!("{}", output::summary_table(&summary));
+        println!("wrote {}", dir.display());
+    }
+    if let Some(stop) = &run.stopped {
+        if quiet {
+            eprintln!("stopped at t = {:.3} s: {}", stop.t, stop.reason);
+        }
+        return Ok(3);
+    }
+    Ok(0)
+}
+
+fn write_plots(dir: &Path, trace: &skidpad::sim::Trace, s: &skidpad::sim::Summary) -> Result<()> {
+    let b = &s.bounds;
+    let marks = output::plot::PlotMarks {
+        t01: b.t01.unwrap_or(f64::NAN),
+        t02: b.t02.unwrap_or(f64::NAN),
+        t03: b.t03.unwrap_or(f64::NAN),
+        t05: b.t05.unwrap_or(f64::NAN),
+        x_e_offset: s.steady_offset.as_ref().map(|o| o.predicted),
+    };
+    let plots = output::plot::run_plots(trace, &marks).map_err(|e| anyhow::anyhow!("plots: {e}"))?;
+    for (name, svg) in plots {
+        output::write_atomic(&dir.join(name), svg.as_bytes())?;
+    }
+    Ok(())
+}

@@ -1,0 +1,191 @@
+//! Exporters: each turns a run into bytes (CSV trace, JSON summary, SVG
+//! plots, a text table); [`write_atomic`] puts bytes on disk all or nothing.
+
+pub mod plot;
+
+use std::io::Write as _;
+use std::path::Path;
+
+use crate::sim::{Summary, Trace};
+
+/// Why output could not be written.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum OutputError {
+    /// A file system error, with the path concerned.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: String,
+        /// The system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A plot could not be drawn.
+    #[error("plot {name}: {message}")]
+    Plot {
+        /// File name of the plot.
+        name: String,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same folder,
+/// flushed, then renamed over `path`. A reader never sees a half-written file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    let err = |source| OutputError::Io { path: path.display().to_string(), source };
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(err)?;
+    tmp.write_all(bytes).map_err(err)?;
+    tmp.as_file().sync_all().map_err(err)?;
+    tmp.persist(path).map_err(|e| err(e.error))?;
+    Ok(())
+}
+
+/// Creates the output folder (and its parents).
+pub fn ensure_dir(dir: &Path) -> Result<(), OutputError> {
+    std::fs::create_dir_all(dir).map_err(|source| OutputError::Io { path: dir.display().to_string(), source })
+}
+
+/// The trace as CSV bytes: a header of column names, then one row per record;
+/// numbers in Rust's shortest round-trip form, so the file reads back exactly.
+pub fn trace_csv(trace: &Trace) -> Vec<u8> {
+    use std::fmt::Write as _;
+    let mut out = Vec::with_capacity(trace.len() * trace.columns().len() * 12 + 256);
+    {
+        let mut w = csv::WriterBuilder::new().from_writer(&mut out);
+        w.write_record(trace.columns()).expect("writing to memory cannot fail");
+        let mut buf = String::with_capacity(32);
+        for row in trace.rows() {
+            for v in row {
+                buf.clear();
+                write!(buf, "{v}").expect("formatting to a String cannot fail");
+                w.write_field(buf.as_bytes()).expect("writing to memory cannot fail");
+            }
+            w.write_record(None::<&[u8]>).expect("writing to memory cannot fail");
+        }
+        w.flush().expect("writing to memory cannot fail");
+    }
+    out
+}
+
+/// The summary as pretty JSON bytes (non-finite numbers become `null`).
+pub fn summary_json(summary: &Summary) -> Vec<u8> {
+    let mut v = serde_json::to_vec_pretty(summary).expect("a summary always serialises");
+    v.push(b'\n');
+    v
+}
+
+fn opt(v: Option<f64>, unit: &str) -> String {
+    v.map_or("—".to_string(), |x| format!("{x:.3} {unit}"))
+}
+
+/// A short human-readable table of a run.
+pub fn summary_table(s: &Summary) -> String {
+    use std::fmt::Write as _;
+    let mut o = String::new();
+    let w = &s.world;
+    let _ = writeln!(
+        o,
+        "world {}  ({} s at dt = {} s, plant {}, observer {}, controller {})",
+        w.name,
+        w.duration,
+        w.dt,
+        plant_name(w),
+        observer_name(w),
+        controller_name(w)
+    );
+    match &s.outcome.stopped {
+        None => {
+            let _ = writeln!(o, "completed: {} steps, {} trace rows", s.outcome.steps, s.outcome.rows);
+        }
+        Some(stop) => {
+            let _ = writeln!(o, "STOPPED at t = {:.3} s: {}", stop.t, stop.reason);
+        }
+    }
+    let b = &s.bounds;
+    let _ = writeln!(
+        o,
+        "bounds: T01 {}  T02 {}  T03 {}  T05 {}",
+        opt(b.t01, "s"),
+        opt(b.t02, "s"),
+        opt(b.t03, "s"),
+        opt(b.t05, "s")
+    );
+    let _ = writeln!(o, "{:<9} {:>9} {:>9} {:>9} {:>11} {:>10} {:>10}", "error", "target", "rms", "max", "settled", "tail mean", "tail max");
+    for (n, e) in [("x_e", &s.errors.x_e), ("y_e", &s.errors.y_e), ("theta_e", &s.errors.theta_e)] {
+        let _ = writeln!(
+            o,
+            "{:<9} {:>9.4} {:>9.4} {:>9.4} {:>11} {:>10.4} {:>10.4}",
+            n,
+            e.target,
+            e.rms,
+            e.max_abs,
+            opt(e.settling_time, "s"),
+            e.tail_mean,
+            e.tail_max_abs
+        );
+    }
+    let _ = writeln!(o, "{:<9} {:>9} {:>9} {:>9}", "estimate", "after", "rms", "max");
+    for (n, e) in [("eta_v", &s.estimation.eta_v), ("eta_w", &s.estimation.eta_w), ("mu", &s.estimation.mu)] {
+        let _ = writeln!(o, "{:<9} {:>9.3} {:>9.4} {:>9.4}", n, e.after, e.rms, e.max_abs);
+    }
+    if let Some(off) = &s.steady_offset {
+        let _ = writeln!(
+            o,
+            "steady x_e offset: predicted {:.4} m, measured {:.4} m (difference {:+.4})",
+            off.predicted, off.measured, off.difference
+        );
+    }
+    if let Some(r) = s.redesign_residual {
+        let _ = writeln!(o, "Section 3.3 residual (tail max of |(x_e, y_e)|): {r:.4} m");
+    }
+    if let Some(a) = &s.assumption1 {
+        for (n, c) in [("eta_v", &a.eta_v), ("eta_w", &a.eta_w), ("mu", &a.mu)] {
+            if !c.holds {
+                let _ = writeln!(
+                    o,
+                    "Assumption 1 broken for {n}: max|{n}| = {:.3} (ε0 = {}), max|d{n}/dt| = {:.3} (ε1 = {})",
+                    c.max_abs, c.eps0, c.max_abs_rate, c.eps1
+                );
+            }
+        }
+    }
+    let _ = writeln!(o, "control: rms v {:.3} m/s, rms w {:.3} rad/s, TV(v) {:.2}, TV(w) {:.2}", s.control.rms_v, s.control.rms_w, s.control.tv_v, s.control.tv_w);
+    for c in &s.checks {
+        let _ = writeln!(
+            o,
+            "[{}] {} (from {:.3} s: worst {:.4}, tol {})",
+            if c.pass { "pass" } else { "FAIL" },
+            c.name,
+            c.from,
+            c.worst,
+            c.tolerance
+        );
+    }
+    o
+}
+
+fn plant_name(w: &crate::world::World) -> &'static str {
+    match w.plant {
+        crate::world::PlantSpec::Kinematic { .. } => "kinematic",
+    }
+}
+
+fn observer_name(w: &crate::world::World) -> &'static str {
+    match w.observer {
+        crate::world::ObserverSpec::PredefinedTime { .. } => "predefined_time",
+        crate::world::ObserverSpec::Eso { .. } => "eso",
+        crate::world::ObserverSpec::Oracle => "oracle",
+    }
+}
+
+fn controller_name(w: &crate::world::World) -> &'static str {
+    match w.controller {
+        crate::world::ControllerSpec::Paper { redesign: false, .. } => "paper",
+        crate::world::ControllerSpec::Paper { redesign: true, .. } => "paper (Section 3.3 redesign)",
+        crate::world::ControllerSpec::Point { .. } => "point",
+        crate::world::ControllerSpec::Kanayama { .. } => "kanayama",
+    }
+}

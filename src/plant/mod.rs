@@ -1,0 +1,81 @@
+//! Plants: what the robot does with a command. Two implementations sit behind
+//! one [`Plant`] trait, so every observer and controller runs on both
+//! unchanged: the paper's kinematic model ([`KinematicPlant`], eq. 6) and a
+//! rapier3d rigid-body robot ([`rapier`]).
+
+mod kinematic;
+
+pub use kinematic::KinematicPlant;
+
+/// A velocity command: forward speed of the axle centre and yaw rate.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Command {
+    /// Forward speed of the axle centre, m/s.
+    pub v: f64,
+    /// Yaw rate, rad/s.
+    pub w: f64,
+}
+
+/// What the sensors report about the tracked point P (MATH.md E4).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Measurement {
+    /// Position of P, m.
+    pub x: f64,
+    /// Position of P, m.
+    pub y: f64,
+    /// Heading, rad (continuous: it keeps counting turns).
+    pub theta: f64,
+    /// World-frame velocity of P, m/s.
+    pub vx: f64,
+    /// World-frame velocity of P, m/s.
+    pub vy: f64,
+    /// Yaw rate, rad/s.
+    pub yaw_rate: f64,
+}
+
+/// Ground-truth slip and skid (MATH.md §2): `η_v = v − u_axle`,
+/// `η_w = w − θ̇`, `μ` = lateral velocity of the axle centre.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Truth {
+    /// Longitudinal slip velocity, m/s.
+    pub eta_v: f64,
+    /// Yaw-rate slip, rad/s.
+    pub eta_w: f64,
+    /// Lateral skid velocity of the axle centre, positive to the left, m/s.
+    pub mu: f64,
+}
+
+/// Why a plant could not take a step.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlantError {
+    /// The state left the range physics allows.
+    #[error("diverged at t = {t:.3} s: {reason}")]
+    Diverged {
+        /// Simulation time of the failed step, s.
+        t: f64,
+        /// What was out of range.
+        reason: String,
+    },
+}
+
+/// A simulated robot, advanced in fixed steps with the command held over each.
+pub trait Plant {
+    /// Offset `d` of the tracked point P ahead of the axle centre, m.
+    fn d(&self) -> f64;
+    /// Current simulation time, s.
+    fn time(&self) -> f64;
+    /// Sensor readings now. Velocities are those produced by the command
+    /// applied over the last step (zero command before the first).
+    fn measure(&self) -> Measurement;
+    /// Ground-truth `η_v, η_w, μ` now.
+    fn truth(&self) -> Truth;
+    /// Advances by `dt` s holding `cmd`.
+    fn step(&mut self, cmd: Command, dt: f64) -> Result<(), PlantError>;
+    /// Names of the plant's own trace columns (after the standard ones).
+    fn extra_columns(&self) -> &'static [&'static str] {
+        &[]
+    }
+    /// Appends the values of [`Plant::extra_columns`], in order.
+    fn record_extra(&self, _out: &mut Vec<f64>) {}
+}

@@ -1,0 +1,260 @@
+//! The fixed-step closed loop. Each plant step runs these stages in order:
+//!
+//! 1. **sense** — read the plant's sensors (every control period);
+//! 2. **reference** — sample the reference at the same instant;
+//! 3. **estimate** — update the observer with the errors, their measured
+//!    rates and the command applied over the period that just ended;
+//! 4. **control** — compute the new command;
+//! 5. **actuate** — hold it for the next `control_every` plant steps;
+//! 6. **record** — write a trace row (every `record_every` plant steps);
+//! 7. **step** — advance the plant by `dt`; a failure stops the run and keeps
+//!    the trace written so far.
+//!
+//! Time is `k · dt` for step `k`: no wall clock, no accumulated rounding.
+
+use crate::controller::{ControlInput, ControlOutput, Controller, ControllerError};
+use crate::math::{to_body, wrap_angle};
+use crate::observer::{Errors, Estimate, Observer, ObserverInput};
+use crate::plant::{Command, Measurement, Plant, PlantError};
+use crate::reference::{Reference, ReferenceSample, tracking_errors};
+use crate::sim::trace::{STANDARD_COLUMNS, Trace};
+use crate::world::World;
+
+/// Why a run could not start or stopped early.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SimError {
+    /// The controller refuses the reference.
+    #[error(transparent)]
+    Controller(#[from] ControllerError),
+    /// The plant could not be built or stepped.
+    #[error(transparent)]
+    Plant(#[from] PlantError),
+}
+
+/// Where and why a run stopped before its end.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Stop {
+    /// Simulation time, s.
+    pub t: f64,
+    /// Human-readable reason.
+    pub reason: String,
+}
+
+/// The result of one run.
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    /// The recorded trace (up to the stop, if any).
+    pub trace: Trace,
+    /// Set if the run stopped early.
+    pub stopped: Option<Stop>,
+    /// Plant steps taken.
+    pub steps: usize,
+}
+
+/// Errors and their measured rates from sensor readings (MATH.md E4):
+/// `ẋ_e = θ̇ y_e + [Rot(−θ)(ṗ_d − ṗ)]_x`, `ẏ_e = −θ̇ x_e + [Rot(−θ)(ṗ_d − ṗ)]_y`,
+/// `θ̇_e = w_d − θ̇`.
+#[inline]
+pub fn errors_and_rates(m: &Measurement, r: &ReferenceSample) -> (Errors, Errors) {
+    let (x, y, theta) = tracking_errors(m.x, m.y, m.theta, r);
+    let (vx_d, vy_d) = r.velocity();
+    let (bx, by) = to_body(m.theta, vx_d - m.vx, vy_d - m.vy);
+    let rates = Errors { x: m.yaw_rate * y + bx, y: -m.yaw_rate * x + by, theta: r.w - m.yaw_rate };
+    (Errors { x, y, theta }, rates)
+}
+
+/// A closed loop ready to run: plant, observer, controller and reference.
+pub struct Simulation {
+    /// The plant.
+    pub plant: Box<dyn Plant>,
+    /// The observer.
+    pub observer: Box<dyn Observer>,
+    /// The controller.
+    pub controller: Box<dyn Controller>,
+    /// The reference.
+    pub reference: Reference,
+    dt: f64,
+    control_every: usize,
+    record_every: usize,
+    steps: usize,
+}
+
+impl Simulation {
+    /// Builds the loop of a world; refuses a reference the controller cannot serve.
+    pub fn new(world: &World) -> Result<Self, SimError> {
+        let reference = world.build_reference();
+        let controller = world.build_controller();
+        controller.check_reference(&reference, world.duration, world.dt)?;
+        Ok(Self {
+            plant: world.build_plant()?,
+            observer: world.build_observer(),
+            controller,
+            reference,
+            dt: world.dt,
+            control_every: world.control_every as usize,
+            record_every: world.record_every as usize,
+            steps: world.steps(),
+        })
+    }
+
+    /// Column names of the trace this loop writes.
+    pub fn columns(&self) -> Vec<String> {
+        let mut c: Vec<String> = STANDARD_COLUMNS.iter().map(|s| s.to_string()).collect();
+        c.extend(self.controller.term_names().iter().map(|n| format!("ctl_{n}")));
+        c.extend(self.plant.extra_columns().iter().map(|s| s.to_string()));
+        c
+    }
+
+    /// Runs to the end (or to a stop) and returns the trace.
+    pub fn run(mut self) -> RunOutput {
+        let mut trace = Trace::new(self.columns(), self.steps / self.record_every + 2);
+        let mut stopped = None;
+        let mut row = Vec::with_capacity(trace.columns().len());
+        let mut sink = |r: &[f64]| trace.push_row(r);
+        let steps = self.run_with(&mut row, &mut sink, &mut stopped);
+        RunOutput { trace, stopped, steps }
+    }
+
+    /// Runs without recording anything (benchmarks, sweeps that need only the end).
+    pub fn run_silent(mut self) -> (usize, Option<Stop>) {
+        let mut stopped = None;
+        let mut row = Vec::with_capacity(64);
+        self.record_every = usize::MAX; // only the row at t = 0, discarded
+        let steps = self.run_with(&mut row, &mut |_| {}, &mut stopped);
+        (steps, stopped)
+    }
+
+    fn run_with(&mut self, row: &mut Vec<f64>, sink: &mut dyn FnMut(&[f64]), stopped: &mut Option<Stop>) -> usize {
+        let h = self.dt * self.control_every as f64;
+        let d = self.plant.d();
+        let mut applied = Command::default();
+        let mut out = ControlOutput::default();
+        let mut estimate = Estimate::default();
+        let mut state = StepState::default();
+        for k in 0..=self.steps {
+            let t = k as f64 * self.dt;
+            if k % self.control_every == 0 {
+                // sense
+                let m = self.plant.measure();
+                // reference
+                let r = self.reference.sample(t);
+                let (errors, rates) = errors_and_rates(&m, &r);
+                // estimate
+                estimate = self.observer.update(&ObserverInput {
+                    t,
+                    h,
+                    errors,
+                    rates,
+                    reference: &r,
+                    applied,
+                    d,
+                    truth: self.plant.truth(),
+                });
+                // control
+                out = self.controller.control(&ControlInput {
+                    t,
+                    h,
+                    errors,
+                    pose: [m.x, m.y, m.theta],
+                    reference: &r,
+                    estimate,
+                    d,
+                });
+                // actuate
+                applied = out.command;
+                state = StepState { m, r, errors };
+                if let Some(reason) = diverged(&applied, &errors) {
+                    *stopped = Some(Stop { t, reason });
+                    record(row, sink, t, &state, &out, &estimate, self.plant.as_ref());
+                    return k;
+                }
+            } else if k % self.record_every == 0 {
+                // the pose moves between control instants; refresh what is recorded
+                let m = self.plant.measure();
+                let r = self.reference.sample(t);
+                let (errors, _) = errors_and_rates(&m, &r);
+                state = StepState { m, r, errors };
+            }
+            // record
+            if k % self.record_every == 0 {
+                record(row, sink, t, &state, &out, &estimate, self.plant.as_ref());
+            }
+            if k == self.steps {
+                return k;
+            }
+            // step
+            if let Err(e) = self.plant.step(applied, self.dt) {
+                *stopped = Some(Stop { t: (k + 1) as f64 * self.dt, reason: e.to_string() });
+                return k + 1;
+            }
+        }
+        self.steps
+    }
+}
+
+/// Largest command the loop passes on, m/s and rad/s.
+pub const MAX_COMMAND: f64 = 1e4;
+/// Largest tracking error the loop runs on, m.
+pub const MAX_ERROR: f64 = 1e5;
+
+/// The loop's divergence guard: a non-finite or runaway command or error.
+fn diverged(c: &Command, e: &Errors) -> Option<String> {
+    let ok = |v: f64, lim: f64| v.is_finite() && v.abs() <= lim;
+    if ok(c.v, MAX_COMMAND) && ok(c.w, MAX_COMMAND) && ok(e.x, MAX_ERROR) && ok(e.y, MAX_ERROR) && e.theta.is_finite() {
+        return None;
+    }
+    Some(format!(
+        "diverged: command v = {:.4e} m/s, w = {:.4e} rad/s at errors x_e = {:.4e} m, y_e = {:.4e} m, θ_e = {:.4} rad (limits: |v|, |w| ≤ {MAX_COMMAND:e}, |x_e|, |y_e| ≤ {MAX_ERROR:e})",
+        c.v, c.w, e.x, e.y, e.theta
+    ))
+}
+
+#[derive(Clone, Copy, Default)]
+struct StepState {
+    m: Measurement,
+    r: ReferenceSample,
+    errors: Errors,
+}
+
+#[inline]
+fn record(
+    row: &mut Vec<f64>,
+    sink: &mut dyn FnMut(&[f64]),
+    t: f64,
+    s: &StepState,
+    out: &ControlOutput,
+    est: &Estimate,
+    plant: &dyn Plant,
+) {
+    let truth = plant.truth();
+    row.clear();
+    row.extend_from_slice(&[
+        t,
+        s.m.x,
+        s.m.y,
+        wrap_angle(s.m.theta),
+        s.r.x,
+        s.r.y,
+        wrap_angle(s.r.theta),
+        s.errors.x,
+        s.errors.y,
+        s.errors.theta,
+        out.command.v,
+        out.command.w,
+        truth.eta_v,
+        truth.eta_w,
+        truth.mu,
+        est.eta_v,
+        est.eta_w,
+        est.mu,
+    ]);
+    row.extend_from_slice(&out.terms);
+    plant.record_extra(row);
+    sink(row);
+}
+
+/// Runs a world to the end: build, run, return the trace.
+pub fn run_world(world: &World) -> Result<RunOutput, SimError> {
+    Ok(Simulation::new(world)?.run())
+}

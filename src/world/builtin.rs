@@ -1,0 +1,21 @@
+//! Worlds shipped inside the binary (the files of `worlds/`).
+
+/// `(name, JSON text)` of every built-in world.
+pub const BUILTIN: &[(&str, &str)] = &[
+    ("paper-fig7", include_str!("../../worlds/paper-fig7.json")),
+    ("paper-fig9", include_str!("../../worlds/paper-fig9.json")),
+    ("paper-fig10", include_str!("../../worlds/paper-fig10.json")),
+    ("point-circle", include_str!("../../worlds/point-circle.json")),
+    ("kanayama-circle", include_str!("../../worlds/kanayama-circle.json")),
+    ("leso-circle", include_str!("../../worlds/leso-circle.json")),
+    ("clockwise", include_str!("../../worlds/clockwise.json")),
+];
+
+/// The world `skidpad run` runs when given none.
+pub const DEFAULT_WORLD: &str = "paper-fig7";
+
+/// The text of a built-in world by name (with or without `.json`).
+pub fn find(name: &str) -> Option<&'static str> {
+    let name = name.strip_suffix(".json").unwrap_or(name);
+    BUILTIN.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+}

@@ -1,0 +1,353 @@
+//! Resolved world types: SI units, no `Option`s, every default applied.
+//! Serialised into `summary.json` so a run records exactly what it ran.
+
+use serde::Serialize;
+
+use crate::controller::{Controller, Kanayama, PaperController, PointTracking};
+use crate::math::{Discretization, PredefinedTime};
+use crate::observer::{LinearEso, Observer, Oracle, PtChannelGains, PtObserver};
+use crate::plant::{KinematicPlant, Plant, PlantError};
+use crate::reference::{Profile, Reference};
+use crate::signal::Signal;
+
+/// A validated world.
+#[derive(Clone, Debug, Serialize)]
+pub struct World {
+    /// Name shown in tables.
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// Seed of every random draw.
+    pub seed: u64,
+    /// Simulated time, s.
+    pub duration: f64,
+    /// Plant step, s.
+    pub dt: f64,
+    /// Control period in plant steps.
+    pub control_every: u32,
+    /// Trace row every this many plant steps.
+    pub record_every: u32,
+    /// Tracked point and start pose.
+    pub robot: Robot,
+    /// Reference trajectory.
+    pub reference: ReferenceSpec,
+    /// Plant.
+    pub plant: PlantSpec,
+    /// Observer.
+    pub observer: ObserverSpec,
+    /// Controller.
+    pub controller: ControllerSpec,
+    /// Scoring tolerances.
+    pub metrics: Metrics,
+}
+
+/// Tracked point and start pose.
+#[derive(Clone, Debug, Serialize)]
+pub struct Robot {
+    /// Offset of P ahead of the axle centre, m.
+    pub d: f64,
+    /// Start pose of P `(x, y, θ)`.
+    pub start: [f64; 3],
+}
+
+/// A reference trajectory.
+#[derive(Clone, Debug, Serialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum ReferenceSpec {
+    /// Circle of Erratum E1.
+    Circle {
+        /// m/s.
+        v_d: f64,
+        /// rad/s.
+        w_d: f64,
+        /// Start pose.
+        start: [f64; 3],
+    },
+    /// Integrated from time profiles.
+    Profile {
+        /// m/s.
+        v_d: Signal,
+        /// rad/s.
+        w_d: Signal,
+        /// Start pose.
+        start: [f64; 3],
+    },
+}
+
+/// The plant.
+#[derive(Clone, Debug, Serialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum PlantSpec {
+    /// Kinematic model, eq. (6).
+    Kinematic {
+        /// m/s.
+        eta_v: Signal,
+        /// rad/s.
+        eta_w: Signal,
+        /// m/s.
+        mu: Signal,
+    },
+}
+
+/// The observer.
+#[derive(Clone, Debug, Serialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum ObserverSpec {
+    /// Lemmas 3–5.
+    PredefinedTime {
+        /// Gains `k01, k02, p` shared by the three channels.
+        k01: f64,
+        /// See `k01`.
+        k02: f64,
+        /// See `k01`.
+        p: f64,
+        /// 1/s.
+        k03: f64,
+        /// s.
+        t_c01: f64,
+        /// s.
+        t_c02: f64,
+        /// Assumption 1 bounds `ε01, ε11` (η_v), `ε02, ε12` (η_w), `ε03, ε13` (μ).
+        eps01: f64,
+        /// See `eps01`.
+        eps11: f64,
+        /// See `eps01`.
+        eps02: f64,
+        /// See `eps01`.
+        eps12: f64,
+        /// See `eps01`.
+        eps03: f64,
+        /// See `eps01`.
+        eps13: f64,
+        /// Discretisation.
+        discretization: Discretization,
+    },
+    /// Linear ESO.
+    Eso {
+        /// rad/s.
+        omega_o: f64,
+    },
+    /// True disturbances.
+    Oracle,
+}
+
+/// The controller.
+#[derive(Clone, Debug, Serialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum ControllerSpec {
+    /// Theorems 1–3.
+    Paper {
+        /// Gains shared by the three terms.
+        k01: f64,
+        /// See `k01`.
+        k02: f64,
+        /// See `k01`.
+        p: f64,
+        /// s.
+        t_c03: f64,
+        /// s.
+        t_c04: f64,
+        /// s.
+        t_c05: f64,
+        /// rad/s.
+        w_min: f64,
+        /// Keep `μ̂̇` in eq. (33).
+        mu_hat_dot: bool,
+        /// Section 3.3 shifted point.
+        redesign: bool,
+        /// Discretisation.
+        discretization: Discretization,
+    },
+    /// Point-tracking law.
+    Point {
+        /// Gains.
+        k01: f64,
+        /// See `k01`.
+        k02: f64,
+        /// See `k01`.
+        p: f64,
+        /// s.
+        t_c: f64,
+        /// Discretisation.
+        discretization: Discretization,
+    },
+    /// Kanayama (1990).
+    Kanayama {
+        /// 1/s.
+        k_x: f64,
+        /// 1/m².
+        k_y: f64,
+        /// 1/m.
+        k_theta: f64,
+    },
+}
+
+/// Scoring tolerances.
+#[derive(Clone, Debug, Serialize)]
+pub struct Metrics {
+    /// m.
+    pub tol_x_e: f64,
+    /// m.
+    pub tol_y_e: f64,
+    /// rad.
+    pub tol_theta_e: f64,
+    /// Unit of each disturbance.
+    pub tol_estimate: f64,
+    /// s.
+    pub tail_start: f64,
+}
+
+/// The predefined-time bounds of a world (MATH.md §6, E6), s. `None` where the
+/// observer or controller makes no such promise.
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+pub struct Bounds {
+    /// Radius `ϵ` of the ball `|e| ≤ ϵ` that makes `|δ − δ̂| ≤ tol_estimate`.
+    pub epsilon: Option<f64>,
+    /// `T_ϵ = ln(1 + 2 k03/ϵ)/k03`.
+    pub t_eps: Option<f64>,
+    /// η_w settled: `T_c01 + T_ϵ`.
+    pub t01: Option<f64>,
+    /// μ, η_v settled: `T01 + T_c02 + T_ϵ`.
+    pub t02: Option<f64>,
+    /// θ_e settled: `T02 + T_c03`.
+    pub t03: Option<f64>,
+    /// `T03 + T_c04`.
+    pub t04: Option<f64>,
+    /// All errors settled: `T02 + T_c03 + T_c04 + T_c05`; for the point law `T02 + T_c`.
+    pub t05: Option<f64>,
+}
+
+impl World {
+    /// Number of plant steps.
+    pub fn steps(&self) -> usize {
+        (self.duration / self.dt).round() as usize
+    }
+
+    /// Control period, s.
+    pub fn control_period(&self) -> f64 {
+        self.dt * self.control_every as f64
+    }
+
+    /// The reference, integrated where it is a profile.
+    pub fn build_reference(&self) -> Reference {
+        match &self.reference {
+            ReferenceSpec::Circle { v_d, w_d, start } => Reference::Circle { v_d: *v_d, w_d: *w_d, start: *start },
+            ReferenceSpec::Profile { v_d, w_d, start } => {
+                Reference::Profile(Profile::new(v_d.clone(), w_d.clone(), *start, self.dt, self.duration))
+            }
+        }
+    }
+
+    /// The plant at its start pose.
+    pub fn build_plant(&self) -> Result<Box<dyn Plant>, PlantError> {
+        Ok(match &self.plant {
+            PlantSpec::Kinematic { eta_v, eta_w, mu } => Box::new(KinematicPlant::new(
+                self.robot.d,
+                self.robot.start,
+                eta_v.clone(),
+                eta_w.clone(),
+                mu.clone(),
+            )),
+        })
+    }
+
+    /// The observer.
+    pub fn build_observer(&self) -> Box<dyn Observer> {
+        match &self.observer {
+            ObserverSpec::PredefinedTime {
+                k01,
+                k02,
+                p,
+                k03,
+                t_c01,
+                t_c02,
+                eps01,
+                eps11,
+                eps02,
+                eps12,
+                eps03,
+                eps13,
+                discretization,
+            } => {
+                let g = |t_c: f64, eps0: f64, eps1: f64| PtChannelGains {
+                    phi: PredefinedTime::new(*k01, *k02, *p, t_c),
+                    k03: *k03,
+                    eps0,
+                    eps1,
+                };
+                Box::new(PtObserver::new(
+                    g(*t_c01, *eps02, *eps12),
+                    g(*t_c02, *eps03, *eps13),
+                    g(*t_c02, *eps01, *eps11),
+                    *discretization,
+                ))
+            }
+            ObserverSpec::Eso { omega_o } => Box::new(LinearEso::new(*omega_o)),
+            ObserverSpec::Oracle => Box::new(Oracle::default()),
+        }
+    }
+
+    /// The controller.
+    pub fn build_controller(&self) -> Box<dyn Controller> {
+        match &self.controller {
+            ControllerSpec::Paper { k01, k02, p, t_c03, t_c04, t_c05, w_min, mu_hat_dot, redesign, discretization } => {
+                Box::new(PaperController {
+                    phi03: PredefinedTime::new(*k01, *k02, *p, *t_c03),
+                    phi04: PredefinedTime::new(*k01, *k02, *p, *t_c04),
+                    phi05: PredefinedTime::new(*k01, *k02, *p, *t_c05),
+                    w_min: *w_min,
+                    use_mu_hat_dot: *mu_hat_dot,
+                    redesign: *redesign,
+                    discretization: *discretization,
+                })
+            }
+            ControllerSpec::Point { k01, k02, p, t_c, discretization } => Box::new(PointTracking {
+                phi: PredefinedTime::new(*k01, *k02, *p, *t_c),
+                discretization: *discretization,
+            }),
+            ControllerSpec::Kanayama { k_x, k_y, k_theta } => {
+                Box::new(Kanayama { k_x: *k_x, k_y: *k_y, k_theta: *k_theta })
+            }
+        }
+    }
+
+    /// The predefined-time bounds this world's observer and controller promise.
+    pub fn bounds(&self) -> Bounds {
+        bounds(&self.observer, &self.controller, self.metrics.tol_estimate)
+    }
+}
+
+/// Bounds of MATH.md §6–7 for an observer/controller pair; `tol` is the
+/// estimation tolerance that fixes `ϵ` through `k03 ϵ + ϵ²/2 = tol`.
+pub fn bounds(observer: &ObserverSpec, controller: &ControllerSpec, tol: f64) -> Bounds {
+    let mut b = Bounds::default();
+    let t02 = match observer {
+        ObserverSpec::PredefinedTime { k03, t_c01, t_c02, .. } => {
+            let eps = (k03 * k03 + 2.0 * tol).sqrt() - k03;
+            let t_eps = (1.0 + 2.0 * k03 / eps).ln() / k03;
+            b.epsilon = Some(eps);
+            b.t_eps = Some(t_eps);
+            b.t01 = Some(t_c01 + t_eps);
+            b.t02 = Some(t_c01 + t_c02 + 2.0 * t_eps);
+            b.t02
+        }
+        ObserverSpec::Oracle => {
+            b.t01 = Some(0.0);
+            b.t02 = Some(0.0);
+            b.t02
+        }
+        ObserverSpec::Eso { .. } => None,
+    };
+    if let Some(t02) = t02 {
+        match controller {
+            ControllerSpec::Paper { t_c03, t_c04, t_c05, .. } => {
+                b.t03 = Some(t02 + t_c03);
+                b.t04 = Some(t02 + t_c03 + t_c04);
+                b.t05 = Some(t02 + t_c03 + t_c04 + t_c05);
+            }
+            ControllerSpec::Point { t_c, .. } => b.t05 = Some(t02 + t_c),
+            ControllerSpec::Kanayama { .. } => {}
+        }
+    }
+    b
+}
