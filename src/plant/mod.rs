@@ -4,8 +4,10 @@
 //! rapier3d rigid-body robot ([`rapier`]).
 
 mod kinematic;
+pub mod rapier;
 
 pub use kinematic::KinematicPlant;
+pub use rapier::RapierPlant;
 
 /// A velocity command: forward speed of the axle centre and yaw rate.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

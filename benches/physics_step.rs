@@ -1,0 +1,54 @@
+//! Benchmarks of the rapier plant.
+//!
+//! `physics/raw_step`: the default robot (PHYSICS.md probe robot, μ = 1),
+//! stepped at dt = 1 ms with a constant command (v = 1 m/s, w = 0.5 rad/s),
+//! nothing else. One iteration = one `Plant::step`.
+//! `physics/step_with_knobs`: the same with every disturbance knob engaged
+//! (friction scale, external force, a friction patch), to bound their cost.
+//!
+//! History (shared 2-core machine, `cargo bench --bench physics_step`,
+//! rapier3d 0.36.1, Coulomb friction, 4 solver iterations):
+//! - first version: raw_step 7.4–7.7 µs (≈ 130k steps/s); step_with_knobs
+//!   7.2–7.5 µs (the knobs cost nothing measurable). A command that changes
+//!   every step (closed loop: the joint motors are rewritten) measured ~5 %
+//!   slower than a constant one in the test profile (113k vs 119k steps/s).
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use skidpad::plant::rapier::{Patch, RapierPlant};
+use skidpad::plant::{Command, Plant};
+use std::hint::black_box;
+
+const DT: f64 = 1e-3;
+
+fn raw_step(c: &mut Criterion) {
+    let mut g = c.benchmark_group("physics");
+    let cmd = Command { v: 1.0, w: 0.5 };
+    let mut p =
+        RapierPlant::default_robot(1.0, 0.1, [0.0, 0.0, 0.0]).expect("default robot builds");
+    g.bench_function("raw_step", |b| {
+        b.iter(|| p.step(black_box(cmd), DT).expect("no divergence"))
+    });
+
+    let mut p =
+        RapierPlant::default_robot(1.0, 0.1, [0.0, 0.0, 0.0]).expect("default robot builds");
+    p.set_friction_scale(0.9, 1.0);
+    p.set_external_force(1.0, 0.5);
+    p.set_patches(vec![Patch::Disc {
+        center: [5.0, 5.0],
+        radius: 1.0,
+        friction: 0.2,
+    }]);
+    let mut out = Vec::with_capacity(64);
+    g.bench_function("step_with_knobs", |b| {
+        b.iter(|| {
+            p.step(black_box(cmd), DT).expect("no divergence");
+            out.clear();
+            p.record_extra(&mut out);
+            black_box(&out);
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, raw_step);
+criterion_main!(benches);

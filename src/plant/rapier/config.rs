@@ -1,0 +1,447 @@
+//! Resolved configuration of the rapier plant: SI units, no `Option`s left
+//! (world files are validated upstream and resolve into these types).
+//! `Default` is the probe robot of PHYSICS.md.
+//!
+//! Frames: world x east, y north, z up; body x forward, y left, z up
+//! (MATH.md §1). Robot positions are given in the body frame relative to the
+//! **axle centre** (the midpoint between the two wheel centres), the point the
+//! paper's slip and skid quantities refer to.
+
+/// Everything the rapier plant needs besides `d` and the start pose.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RapierConfig {
+    /// The robot's bodies, wheels, casters and motors.
+    pub robot: RobotConfig,
+    /// The ground: friction field and slope.
+    pub ground: GroundConfig,
+    /// Solver settings.
+    pub physics: PhysicsConfig,
+}
+
+/// How a wheel motor turns its speed error into torque (rapier's `MotorModel`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MotorModel {
+    /// Rapier's default: the gain is an acceleration gain (1/s), scaled by the
+    /// wheel's effective inertia, so the torque per unit of speed error is
+    /// `gain × I_eff` N·m/(rad/s).
+    AccelerationBased,
+    /// The gain is a damping coefficient in N·m/(rad/s): torque =
+    /// `gain × (ω_target − ω)`, clamped to the torque limit.
+    ForceBased,
+}
+
+/// The differential-drive robot.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotConfig {
+    /// Chassis mass, kg (default 10). The chassis is a uniform box, so its
+    /// centre of mass is the box centre.
+    pub chassis_mass: f64,
+    /// Chassis box size `[length (x), width (y), height (z)]`, m
+    /// (default `[0.6, 0.4, 0.15]`).
+    pub chassis_size: [f64; 3],
+    /// Position of the chassis centre of mass relative to the axle centre,
+    /// body frame, m (default `[-0.1, 0, 0]`: 0.1 m behind the axle, at axle
+    /// height). Together with the casters this fixes the share of the weight
+    /// that the driven wheels carry ([`RobotConfig::driven_load_share`]).
+    pub com_offset: [f64; 3],
+    /// Wheel radius `r`, m (default 0.1).
+    pub wheel_radius: f64,
+    /// Wheel width, m (default 0.05). Enters only the wheel's inertia: the
+    /// contact shape is a ball of radius `r` (PHYSICS.md: exact cylinders bounce).
+    pub wheel_width: f64,
+    /// Mass of one wheel, kg (default 1). Inertia is that of a solid cylinder.
+    pub wheel_mass: f64,
+    /// Track `b`: distance between the two wheel contact centres, m (default 0.5).
+    pub track: f64,
+    /// Caster positions `[x, y]` relative to the axle centre, body frame, m
+    /// (default one rear caster at `[-0.35, 0]`). The height is derived so
+    /// that a caster touches flat ground when the wheels do.
+    pub casters: Vec<[f64; 2]>,
+    /// Caster ball radius, m (default 0.03).
+    pub caster_radius: f64,
+    /// Friction coefficient of a caster on the ground, independent of the
+    /// ground's friction field (default 0.02). A caster is a ball collider
+    /// fixed to the chassis (no own body), so this is a sliding friction that
+    /// stands for the rolling resistance of a real ball caster. It must not be
+    /// zero: a frictionless caster gives no lateral support and the tail swings
+    /// downhill on side slopes from about 20° (PHYSICS.md); much larger values
+    /// drag and yaw the robot. 0.02 is a typical rolling-resistance figure.
+    pub caster_friction: f64,
+    /// Torque limit of each wheel motor, N·m (default 50). Traction, not
+    /// torque, limits on dry ground with this default: μ = 1 gives at most
+    /// `μ N r ≈ 0.5 × 12 kg × 9.81 × 0.76 × 0.1 ≈ 4.5` N·m per wheel.
+    pub torque_limit: f64,
+    /// Wheel speed limit (relative to the chassis), rad/s (default 100, i.e.
+    /// 10 m/s at the rim). Targets are clamped to ±this.
+    pub wheel_speed_limit: f64,
+    /// Motor model (default [`MotorModel::ForceBased`]). Measured on this
+    /// robot, v = 1, w = 0.5 on μ = 1: force-based gain 100 → yaw rate 0.4994,
+    /// gain 20 → 0.5010; acceleration-based 1e4 → 0.4998, 1e3 → 0.5070.
+    /// Force-based has a gain with a physical unit and no dependence on the
+    /// solver's effective inertia.
+    pub motor_model: MotorModel,
+    /// Motor gain (default 100): N·m/(rad/s) for [`MotorModel::ForceBased`],
+    /// 1/s for [`MotorModel::AccelerationBased`] (which needs ~1e4 to track
+    /// within 0.1 %).
+    pub motor_gain: f64,
+}
+
+impl Default for RobotConfig {
+    fn default() -> Self {
+        Self {
+            chassis_mass: 10.0,
+            chassis_size: [0.6, 0.4, 0.15],
+            com_offset: [-0.1, 0.0, 0.0],
+            wheel_radius: 0.1,
+            wheel_width: 0.05,
+            wheel_mass: 1.0,
+            track: 0.5,
+            casters: vec![[-0.35, 0.0]],
+            caster_radius: 0.03,
+            caster_friction: 0.02,
+            torque_limit: 50.0,
+            wheel_speed_limit: 100.0,
+            motor_model: MotorModel::ForceBased,
+            motor_gain: 100.0,
+        }
+    }
+}
+
+impl RobotConfig {
+    /// Total mass, kg (chassis + two wheels; casters are massless).
+    pub fn total_mass(&self) -> f64 {
+        self.chassis_mass + 2.0 * self.wheel_mass
+    }
+
+    /// Static share of the robot's weight carried by the two driven wheels on
+    /// flat ground, in `[0, 1]`.
+    ///
+    /// Moment balance about the axle in the body x–z plane: the chassis weight
+    /// acts at `com_offset.x`, the casters at their mean `x` (exact for one
+    /// caster or a row of casters at one `x`; statically indeterminate
+    /// otherwise, where this is the usual approximation). No casters: 1.
+    pub fn driven_load_share(&self) -> f64 {
+        if self.casters.is_empty() {
+            return 1.0;
+        }
+        let xc = self.casters.iter().map(|c| c[0]).sum::<f64>() / self.casters.len() as f64;
+        // N_c · xc + m_c g · x_com = 0 about the axle.
+        let caster_share_of_chassis = (-self.com_offset[0] / -xc).clamp(0.0, 1.0);
+        1.0 - caster_share_of_chassis * self.chassis_mass / self.total_mass()
+    }
+}
+
+/// A region of the ground with its own friction coefficient.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Patch {
+    /// A rectangle rotated by `angle` about its centre.
+    Rect {
+        /// Centre `(x, y)`, m.
+        center: [f64; 2],
+        /// Half-lengths along the rectangle's own axes, m.
+        half_extents: [f64; 2],
+        /// Rotation of the rectangle's first axis from world x, rad (CCW).
+        angle: f64,
+        /// Friction coefficient inside, dimensionless.
+        friction: f64,
+    },
+    /// A disc.
+    Disc {
+        /// Centre `(x, y)`, m.
+        center: [f64; 2],
+        /// Radius, m.
+        radius: f64,
+        /// Friction coefficient inside, dimensionless.
+        friction: f64,
+    },
+    /// A simple polygon (even–odd rule, so self-intersections make holes).
+    Polygon {
+        /// Vertices `(x, y)`, m, in order (either orientation); closed implicitly.
+        vertices: Vec<[f64; 2]>,
+        /// Friction coefficient inside, dimensionless.
+        friction: f64,
+    },
+}
+
+impl Patch {
+    /// The patch's friction if `(x, y)` lies inside it (boundary counts as inside
+    /// for rectangles and discs).
+    #[inline]
+    pub fn friction_if_inside(&self, x: f64, y: f64) -> Option<f64> {
+        match self {
+            Patch::Rect {
+                center,
+                half_extents,
+                angle,
+                friction,
+            } => {
+                let (s, c) = angle.sin_cos();
+                let (dx, dy) = (x - center[0], y - center[1]);
+                let (lx, ly) = (c * dx + s * dy, -s * dx + c * dy);
+                (lx.abs() <= half_extents[0] && ly.abs() <= half_extents[1]).then_some(*friction)
+            }
+            Patch::Disc {
+                center,
+                radius,
+                friction,
+            } => {
+                let (dx, dy) = (x - center[0], y - center[1]);
+                (dx * dx + dy * dy <= radius * radius).then_some(*friction)
+            }
+            Patch::Polygon { vertices, friction } => {
+                let n = vertices.len();
+                let mut inside = false;
+                let mut j = n.wrapping_sub(1);
+                for i in 0..n {
+                    let (a, b) = (vertices[i], vertices[j]);
+                    if (a[1] > y) != (b[1] > y)
+                        && x < (b[0] - a[0]) * (y - a[1]) / (b[1] - a[1]) + a[0]
+                    {
+                        inside = !inside;
+                    }
+                    j = i;
+                }
+                inside.then_some(*friction)
+            }
+        }
+    }
+}
+
+/// A friction map sampled on a regular grid, interpolated bilinearly.
+///
+/// Node `(i, j)` sits at `origin + (i, j) × cell` and holds
+/// `values[j × nx + i]` (row-major, rows along x). Between nodes the friction
+/// is bilinear; outside the node rectangle
+/// `[origin, origin + ((nx−1), (ny−1)) × cell]` the map does not apply and
+/// the base friction (or a patch) holds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrictionGrid {
+    /// World position of node (0, 0), m.
+    pub origin: [f64; 2],
+    /// Node spacing, m (> 0).
+    pub cell: f64,
+    /// Nodes along x (≥ 2).
+    pub nx: usize,
+    /// Nodes along y (≥ 2).
+    pub ny: usize,
+    /// Friction at the nodes, row-major, length `nx × ny`.
+    pub values: Vec<f64>,
+}
+
+impl FrictionGrid {
+    /// The interpolated friction at `(x, y)`, or `None` outside the grid.
+    #[inline]
+    pub fn sample(&self, x: f64, y: f64) -> Option<f64> {
+        let fx = (x - self.origin[0]) / self.cell;
+        let fy = (y - self.origin[1]) / self.cell;
+        let (mx, my) = ((self.nx - 1) as f64, (self.ny - 1) as f64);
+        if !(0.0..=mx).contains(&fx) || !(0.0..=my).contains(&fy) {
+            return None;
+        }
+        let i = (fx.floor() as usize).min(self.nx - 2);
+        let j = (fy.floor() as usize).min(self.ny - 2);
+        let (tx, ty) = (fx - i as f64, fy - j as f64);
+        let v = |i: usize, j: usize| self.values[j * self.nx + i];
+        let a = v(i, j) * (1.0 - tx) + v(i + 1, j) * tx;
+        let b = v(i, j + 1) * (1.0 - tx) + v(i + 1, j + 1) * tx;
+        Some(a * (1.0 - ty) + b * ty)
+    }
+}
+
+/// A ramp: a tilted box whose top face leaves the ground along a line and
+/// climbs at `angle` for `length`, ending in a vertical drop.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ramp {
+    /// Midpoint `(x, y)` of the foot line, where the top face meets the ground, m.
+    pub start: [f64; 2],
+    /// Length of the incline along the uphill direction (slant length), m.
+    pub length: f64,
+    /// Width across the uphill direction, m.
+    pub width: f64,
+    /// Direction the ramp climbs towards, rad from world x (CCW).
+    pub heading: f64,
+    /// Incline, rad (0 < angle < π/2).
+    pub angle: f64,
+}
+
+/// The ground: a flat plane z = 0 with a friction field on it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GroundConfig {
+    /// Base friction coefficient μ0, dimensionless (default 1.0, dry).
+    pub base_friction: f64,
+    /// Friction patches; later patches override earlier ones and all override
+    /// the grid and the base (default none).
+    pub patches: Vec<Patch>,
+    /// Optional grid friction map, overriding the base where it applies
+    /// (default none).
+    pub grid: Option<FrictionGrid>,
+    /// Uniform slope angle α, rad (default 0). Realised as tilted gravity over
+    /// flat ground: gravity gets a component `g sin α` towards
+    /// [`GroundConfig::slope_downhill`] and `g cos α` into the ground. This is
+    /// exactly an infinite incline in the ground's frame, keeps the friction
+    /// field and the heading in the world x–y plane, and has no geometry to
+    /// run off.
+    pub slope: f64,
+    /// Downhill direction of the slope, rad from world x (CCW) (default 0).
+    pub slope_downhill: f64,
+    /// Ramps (tilted boxes) on the ground (default none). Wheels on a ramp see
+    /// the friction field at their contact point, like on the ground. The
+    /// heading stays measured in the world x–y plane.
+    pub ramps: Vec<Ramp>,
+}
+
+impl Default for GroundConfig {
+    fn default() -> Self {
+        Self {
+            base_friction: 1.0,
+            patches: Vec::new(),
+            grid: None,
+            slope: 0.0,
+            slope_downhill: 0.0,
+            ramps: Vec::new(),
+        }
+    }
+}
+
+impl GroundConfig {
+    /// Flat uniform ground with friction `mu`.
+    pub fn uniform(mu: f64) -> Self {
+        Self {
+            base_friction: mu,
+            ..Self::default()
+        }
+    }
+
+    /// The friction field μ(x, y): the last patch containing the point, else
+    /// the grid where it applies, else the base friction.
+    #[inline]
+    pub fn friction_at(&self, x: f64, y: f64) -> f64 {
+        for p in self.patches.iter().rev() {
+            if let Some(mu) = p.friction_if_inside(x, y) {
+                return mu;
+            }
+        }
+        if let Some(g) = &self.grid
+            && let Some(mu) = g.sample(x, y)
+        {
+            return mu;
+        }
+        self.base_friction
+    }
+
+    /// Gravity vector in the world frame for standard gravity `g`, m/s².
+    pub fn gravity(&self, g: f64) -> [f64; 3] {
+        let (sa, ca) = self.slope.sin_cos();
+        let (sd, cd) = self.slope_downhill.sin_cos();
+        [g * sa * cd, g * sa * sd, -g * ca]
+    }
+}
+
+/// How rapier solves friction (rapier's `FrictionModel`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrictionModel {
+    /// One friction row per manifold plus a twist row; faster, but contact
+    /// `tangent_impulse` reads 0, so friction forces cannot be reported.
+    Simplified,
+    /// One Coulomb friction cone per contact point; friction impulses are
+    /// reported.
+    Coulomb,
+}
+
+/// Solver settings. The step `dt` is given by the runner at each `step`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PhysicsConfig {
+    /// Gravity magnitude g, m/s² (default 9.81).
+    pub gravity: f64,
+    /// Solver iterations (rapier substeps) per step (default 4).
+    pub solver_iterations: usize,
+    /// Friction model (default [`FrictionModel::Coulomb`]). On ball wheels
+    /// (one contact point) both models gave the same traction-limited
+    /// acceleration to 5 digits and the same speed, but only Coulomb reports
+    /// the friction force (measured F/(μN) = 1.0000 when sliding); see
+    /// `tests/physics_laws.rs`.
+    pub friction_model: FrictionModel,
+    /// Time the robot settles with zero command before t = 0, s (default 0.2).
+    /// Taken in steps of [`PhysicsConfig::settle_dt`]; the clock then starts at
+    /// 0. The start pose is where the robot is placed, before settling (the
+    /// wheels sink ~0.3 mm, nothing else moves on flat ground).
+    pub settle_time: f64,
+    /// Step used while settling, s (default 0.001).
+    pub settle_dt: f64,
+    /// Divergence guard: largest physical speed of the chassis, m/s (default 50).
+    pub max_speed: f64,
+    /// Divergence guard: largest heading change in one step, rad (default 0.5).
+    pub max_heading_jump: f64,
+}
+
+impl Default for PhysicsConfig {
+    fn default() -> Self {
+        Self {
+            gravity: 9.81,
+            solver_iterations: 4,
+            friction_model: FrictionModel::Coulomb,
+            settle_time: 0.2,
+            settle_dt: 1e-3,
+            max_speed: 50.0,
+            max_heading_jump: 0.5,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn later_patches_override_earlier_and_grid_overrides_base() {
+        let mut g = GroundConfig::uniform(0.8);
+        g.grid = Some(FrictionGrid {
+            origin: [10.0, 0.0],
+            cell: 1.0,
+            nx: 2,
+            ny: 2,
+            values: vec![0.0, 1.0, 0.0, 1.0],
+        });
+        g.patches.push(Patch::Disc {
+            center: [0.0, 0.0],
+            radius: 1.0,
+            friction: 0.1,
+        });
+        g.patches.push(Patch::Rect {
+            center: [0.5, 0.0],
+            half_extents: [0.2, 0.2],
+            angle: 0.3,
+            friction: 0.3,
+        });
+        g.patches.push(Patch::Polygon {
+            vertices: vec![[3.0, 0.0], [4.0, 0.0], [4.0, 1.0]],
+            friction: 0.4,
+        });
+        assert_eq!(g.friction_at(-0.5, 0.0), 0.1);
+        assert_eq!(g.friction_at(0.5, 0.0), 0.3);
+        assert_eq!(g.friction_at(3.9, 0.5), 0.4);
+        assert_eq!(g.friction_at(3.1, 0.5), 0.8);
+        assert!((g.friction_at(10.25, 0.5) - 0.25).abs() < 1e-12);
+        assert_eq!(g.friction_at(12.0, 0.5), 0.8);
+    }
+
+    #[test]
+    fn rotated_rect_contains_its_rotated_corner_region() {
+        let p = Patch::Rect {
+            center: [0.0, 0.0],
+            half_extents: [1.0, 0.1],
+            angle: std::f64::consts::FRAC_PI_2,
+            friction: 0.5,
+        };
+        assert_eq!(p.friction_if_inside(0.0, 0.9), Some(0.5));
+        assert_eq!(p.friction_if_inside(0.9, 0.0), None);
+    }
+
+    #[test]
+    fn default_load_share_is_statics() {
+        // Caster 0.35 m behind the axle carries 0.1/0.35 of the 10 kg chassis.
+        let r = RobotConfig::default();
+        let expect = 1.0 - (0.1 / 0.35) * 10.0 / 12.0;
+        assert!((r.driven_load_share() - expect).abs() < 1e-12);
+    }
+}
