@@ -12,13 +12,13 @@
 //! World files ([`world`]) are parsed raw, validated once and resolved into the
 //! types these modules run on.
 
+pub mod controller;
 pub mod math;
+pub mod observer;
+pub mod output;
 pub mod plant;
 pub mod reference;
 pub mod rng;
 pub mod signal;
 pub mod sim;
-pub mod controller;
-pub mod observer;
-pub mod output;
 pub mod world;

@@ -58,7 +58,11 @@ struct Failure {
 impl<E: Into<anyhow::Error>> From<E> for Failure {
     fn from(e: E) -> Self {
         let error = e.into();
-        let code = if error.downcast_ref::<WorldError>().is_some() { 2 } else { 1 };
+        let code = if error.downcast_ref::<WorldError>().is_some() {
+            2
+        } else {
+            1
+        };
         Failure { code, error }
     }
 }
@@ -76,7 +80,12 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<u8, Failure> {
     match cli.command {
-        Command::Run { world, out, no_plots, quiet } => cmd_run(world.as_deref(), out, no_plots, quiet),
+        Command::Run {
+            world,
+            out,
+            no_plots,
+            quiet,
+        } => cmd_run(world.as_deref(), out, no_plots, quiet),
         Command::Validate { files } => Ok(cmd_validate(&files)),
         Command::Schema => {
             println!("{}", world::schema_json());
@@ -85,7 +94,11 @@ fn run(cli: Cli) -> Result<u8, Failure> {
         Command::Worlds => {
             for (name, text) in builtin::BUILTIN {
                 let w = world::parse_world(text, name).context("a built-in world is invalid")?;
-                let marker = if *name == builtin::DEFAULT_WORLD { " (default)" } else { "" };
+                let marker = if *name == builtin::DEFAULT_WORLD {
+                    " (default)"
+                } else {
+                    ""
+                };
                 println!("{name}{marker}\n    {}", w.description);
             }
             Ok(0)
@@ -104,7 +117,9 @@ fn load(spec: &str) -> Result<World, Failure> {
     }
     Err(Failure {
         code: 2,
-        error: anyhow::anyhow!("{spec}: no such file and no built-in world of that name (`skidpad worlds` lists them)"),
+        error: anyhow::anyhow!(
+            "{spec}: no such file and no built-in world of that name (`skidpad worlds` lists them)"
+        ),
     })
 }
 
@@ -122,10 +137,16 @@ fn cmd_validate(files: &[String]) -> u8 {
     code
 }
 
-fn cmd_run(spec: Option<&str>, out: Option<PathBuf>, no_plots: bool, quiet: bool) -> Result<u8, Failure> {
+fn cmd_run(
+    spec: Option<&str>,
+    out: Option<PathBuf>,
+    no_plots: bool,
+    quiet: bool,
+) -> Result<u8, Failure> {
     let world = load(spec.unwrap_or(builtin::DEFAULT_WORLD))?;
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&world.name));
-    let sim = Simulation::new(&world).with_context(|| format!("world {} cannot run", world.name))?;
+    let sim =
+        Simulation::new(&world).with_context(|| format!("world {} cannot run", world.name))?;
     let run = sim.run();
     let summary = summarize(&world, &run);
     output::ensure_dir(&dir)?;
@@ -156,7 +177,8 @@ fn write_plots(dir: &Path, trace: &skidpad::sim::Trace, s: &skidpad::sim::Summar
         t05: b.t05.unwrap_or(f64::NAN),
         x_e_offset: s.steady_offset.as_ref().map(|o| o.predicted),
     };
-    let plots = output::plot::run_plots(trace, &marks).map_err(|e| anyhow::anyhow!("plots: {e}"))?;
+    let plots =
+        output::plot::run_plots(trace, &marks).map_err(|e| anyhow::anyhow!("plots: {e}"))?;
     for (name, svg) in plots {
         output::write_atomic(&dir.join(name), svg.as_bytes())?;
     }

@@ -76,7 +76,13 @@ impl Profile {
             }
             poses.push(s);
         }
-        Self { v_d, w_d, start, dt, poses }
+        Self {
+            v_d,
+            w_d,
+            start,
+            dt,
+            poses,
+        }
     }
 
     fn pose(&self, t: f64) -> [f64; 3] {
@@ -84,7 +90,11 @@ impl Profile {
         let i = (u.floor() as usize).min(self.poses.len() - 2);
         let a = (u - i as f64).clamp(0.0, 1.0);
         let (p, q) = (self.poses[i], self.poses[i + 1]);
-        [p[0] + a * (q[0] - p[0]), p[1] + a * (q[1] - p[1]), p[2] + a * (q[2] - p[2])]
+        [
+            p[0] + a * (q[0] - p[0]),
+            p[1] + a * (q[1] - p[1]),
+            p[2] + a * (q[2] - p[2]),
+        ]
     }
 }
 
@@ -112,7 +122,14 @@ impl Reference {
             }
             Reference::Profile(p) => {
                 let [x, y, theta] = p.pose(t);
-                ReferenceSample { x, y, theta, v: p.v_d.value(t), w: p.w_d.value(t), w_dot: p.w_d.derivative(t) }
+                ReferenceSample {
+                    x,
+                    y,
+                    theta,
+                    v: p.v_d.value(t),
+                    w: p.w_d.value(t),
+                    w_dot: p.w_d.derivative(t),
+                }
             }
         }
     }
@@ -157,19 +174,34 @@ mod tests {
             let (vx, vy) = s.velocity();
             assert!(((b.x - a.x) / (2.0 * h) - vx).abs() < 1e-4, "ẋ_d at {t}");
             assert!(((b.y - a.y) / (2.0 * h) - vy).abs() < 1e-4, "ẏ_d at {t}");
-            assert!(((b.theta - a.theta) / (2.0 * h) - s.w).abs() < 1e-4, "θ̇_d at {t}");
+            assert!(
+                ((b.theta - a.theta) / (2.0 * h) - s.w).abs() < 1e-4,
+                "θ̇_d at {t}"
+            );
         }
     }
 
     #[test]
     fn circle_satisfies_eq7_in_both_directions() {
-        check_unicycle(&Reference::Circle { v_d: 5.0, w_d: 1.0, start: [0.0; 3] });
-        check_unicycle(&Reference::Circle { v_d: 2.0, w_d: -0.5, start: [1.0, 2.0, 0.3] });
+        check_unicycle(&Reference::Circle {
+            v_d: 5.0,
+            w_d: 1.0,
+            start: [0.0; 3],
+        });
+        check_unicycle(&Reference::Circle {
+            v_d: 2.0,
+            w_d: -0.5,
+            start: [1.0, 2.0, 0.3],
+        });
     }
 
     #[test]
     fn circle_has_radius_v_over_w_and_turns_the_right_way() {
-        let r = Reference::Circle { v_d: 2.0, w_d: -0.5, start: [0.0; 3] };
+        let r = Reference::Circle {
+            v_d: 2.0,
+            w_d: -0.5,
+            start: [0.0; 3],
+        };
         // centre of a clockwise circle starting at the origin heading +x is (0, −4)
         for k in 0..20 {
             let s = r.sample(0.7 * k as f64);
@@ -181,22 +213,46 @@ mod tests {
     #[test]
     fn profile_matches_closed_form_circle() {
         let dt = 1e-3;
-        let p = Profile::new(Signal::constant(5.0), Signal::constant(1.0), [0.0; 3], dt, 10.0);
+        let p = Profile::new(
+            Signal::constant(5.0),
+            Signal::constant(1.0),
+            [0.0; 3],
+            dt,
+            10.0,
+        );
         let prof = Reference::Profile(p);
-        let circ = Reference::Circle { v_d: 5.0, w_d: 1.0, start: [0.0; 3] };
+        let circ = Reference::Circle {
+            v_d: 5.0,
+            w_d: 1.0,
+            start: [0.0; 3],
+        };
         for k in 0..100 {
             let t = 0.1 * k as f64 + 0.0004;
             let (a, b) = (prof.sample(t), circ.sample(t));
             // linear interpolation between grid points costs ~ v dt² w / 8
-            assert!((a.x - b.x).abs() < 1e-6 && (a.y - b.y).abs() < 1e-6 && (a.theta - b.theta).abs() < 1e-9);
+            assert!(
+                (a.x - b.x).abs() < 1e-6
+                    && (a.y - b.y).abs() < 1e-6
+                    && (a.theta - b.theta).abs() < 1e-9
+            );
         }
     }
 
     #[test]
     fn profile_satisfies_eq7_with_varying_speeds() {
         let dt = 1e-3;
-        let v = Signal::Sine { amplitude: 0.5, omega: 0.7, phase: 0.0, offset: 1.5 };
-        let w = Signal::Ramp { start: 1.0, end: 6.0, from: 0.2, to: -0.6 };
+        let v = Signal::Sine {
+            amplitude: 0.5,
+            omega: 0.7,
+            phase: 0.0,
+            offset: 1.5,
+        };
+        let w = Signal::Ramp {
+            start: 1.0,
+            end: 6.0,
+            from: 0.2,
+            to: -0.6,
+        };
         let r = Reference::Profile(Profile::new(v, w, [0.5, -0.5, 1.0], dt, 12.0));
         // on grid points, compare a central difference over ±10 steps
         let h = 10.0 * dt;
@@ -212,7 +268,11 @@ mod tests {
 
     #[test]
     fn errors_vanish_on_the_reference() {
-        let r = Reference::Circle { v_d: 5.0, w_d: 1.0, start: [0.0; 3] };
+        let r = Reference::Circle {
+            v_d: 5.0,
+            w_d: 1.0,
+            start: [0.0; 3],
+        };
         let s = r.sample(2.0);
         let (xe, ye, te) = tracking_errors(s.x, s.y, s.theta, &s);
         assert!(xe.abs() < 1e-12 && ye.abs() < 1e-12 && te.abs() < 1e-12);

@@ -14,13 +14,28 @@ pub enum Signal {
     /// `value`.
     Constant { value: f64 },
     /// `offset + amplitude · sin(omega t + phase)`; `omega` in rad/s.
-    Sine { amplitude: f64, omega: f64, phase: f64, offset: f64 },
+    Sine {
+        amplitude: f64,
+        omega: f64,
+        phase: f64,
+        offset: f64,
+    },
     /// `offset + amplitude · cos(omega t + phase)`; `omega` in rad/s.
-    Cosine { amplitude: f64, omega: f64, phase: f64, offset: f64 },
+    Cosine {
+        amplitude: f64,
+        omega: f64,
+        phase: f64,
+        offset: f64,
+    },
     /// `before` for `t < time`, `after` from `time` on (derivative 0 off the jump).
     Step { time: f64, before: f64, after: f64 },
     /// `from` until `start`, linear to `to` at `end`, `to` afterwards.
-    Ramp { start: f64, end: f64, from: f64, to: f64 },
+    Ramp {
+        start: f64,
+        end: f64,
+        from: f64,
+        to: f64,
+    },
     /// Sum of the terms.
     Sum { terms: Vec<Signal> },
     /// Bounded seeded noise: a sum of [`NOISE_COMPONENTS`] sinusoids with seeded
@@ -46,25 +61,52 @@ impl Signal {
         let mut rng = Rng::new(seed, 0x6e6f697365);
         let mut components = [(0.0, 0.0); NOISE_COMPONENTS];
         for c in &mut components {
-            *c = (rng.range(0.1 * bandwidth, bandwidth), rng.range(0.0, std::f64::consts::TAU));
+            *c = (
+                rng.range(0.1 * bandwidth, bandwidth),
+                rng.range(0.0, std::f64::consts::TAU),
+            );
         }
-        Signal::Noise { amplitude, bandwidth, seed, components }
+        Signal::Noise {
+            amplitude,
+            bandwidth,
+            seed,
+            components,
+        }
     }
 
     /// Value at `t` (s).
     pub fn value(&self, t: f64) -> f64 {
         match self {
             Signal::Constant { value } => *value,
-            Signal::Sine { amplitude, omega, phase, offset } => offset + amplitude * (omega * t + phase).sin(),
-            Signal::Cosine { amplitude, omega, phase, offset } => offset + amplitude * (omega * t + phase).cos(),
-            Signal::Step { time, before, after } => {
+            Signal::Sine {
+                amplitude,
+                omega,
+                phase,
+                offset,
+            } => offset + amplitude * (omega * t + phase).sin(),
+            Signal::Cosine {
+                amplitude,
+                omega,
+                phase,
+                offset,
+            } => offset + amplitude * (omega * t + phase).cos(),
+            Signal::Step {
+                time,
+                before,
+                after,
+            } => {
                 if t < *time {
                     *before
                 } else {
                     *after
                 }
             }
-            Signal::Ramp { start, end, from, to } => {
+            Signal::Ramp {
+                start,
+                end,
+                from,
+                to,
+            } => {
                 if t <= *start {
                     *from
                 } else if t >= *end {
@@ -74,9 +116,16 @@ impl Signal {
                 }
             }
             Signal::Sum { terms } => terms.iter().map(|s| s.value(t)).sum(),
-            Signal::Noise { amplitude, components, .. } => {
+            Signal::Noise {
+                amplitude,
+                components,
+                ..
+            } => {
                 let a = amplitude / NOISE_COMPONENTS as f64;
-                components.iter().map(|(w, ph)| a * (w * t + ph).sin()).sum()
+                components
+                    .iter()
+                    .map(|(w, ph)| a * (w * t + ph).sin())
+                    .sum()
             }
         }
     }
@@ -86,9 +135,24 @@ impl Signal {
     pub fn derivative(&self, t: f64) -> f64 {
         match self {
             Signal::Constant { .. } | Signal::Step { .. } => 0.0,
-            Signal::Sine { amplitude, omega, phase, .. } => amplitude * omega * (omega * t + phase).cos(),
-            Signal::Cosine { amplitude, omega, phase, .. } => -amplitude * omega * (omega * t + phase).sin(),
-            Signal::Ramp { start, end, from, to } => {
+            Signal::Sine {
+                amplitude,
+                omega,
+                phase,
+                ..
+            } => amplitude * omega * (omega * t + phase).cos(),
+            Signal::Cosine {
+                amplitude,
+                omega,
+                phase,
+                ..
+            } => -amplitude * omega * (omega * t + phase).sin(),
+            Signal::Ramp {
+                start,
+                end,
+                from,
+                to,
+            } => {
                 if t > *start && t < *end {
                     (to - from) / (end - start)
                 } else {
@@ -96,9 +160,16 @@ impl Signal {
                 }
             }
             Signal::Sum { terms } => terms.iter().map(|s| s.derivative(t)).sum(),
-            Signal::Noise { amplitude, components, .. } => {
+            Signal::Noise {
+                amplitude,
+                components,
+                ..
+            } => {
                 let a = amplitude / NOISE_COMPONENTS as f64;
-                components.iter().map(|(w, ph)| a * w * (w * t + ph).cos()).sum()
+                components
+                    .iter()
+                    .map(|(w, ph)| a * w * (w * t + ph).cos())
+                    .sum()
             }
         }
     }
@@ -135,26 +206,56 @@ mod tests {
     #[test]
     fn derivatives_match_central_differences() {
         let signals = vec![
-            Signal::Sine { amplitude: 0.7, omega: 1.0, phase: 0.2, offset: 0.1 },
-            Signal::Cosine { amplitude: 0.4, omega: 10.0, phase: 0.0, offset: 0.0 },
-            Signal::Ramp { start: 1.0, end: 3.0, from: 0.5, to: -1.5 },
+            Signal::Sine {
+                amplitude: 0.7,
+                omega: 1.0,
+                phase: 0.2,
+                offset: 0.1,
+            },
+            Signal::Cosine {
+                amplitude: 0.4,
+                omega: 10.0,
+                phase: 0.0,
+                offset: 0.0,
+            },
+            Signal::Ramp {
+                start: 1.0,
+                end: 3.0,
+                from: 0.5,
+                to: -1.5,
+            },
             Signal::noise(0.3, 5.0, 9),
             Signal::Sum {
-                terms: vec![Signal::constant(2.0), Signal::Sine { amplitude: 1.0, omega: 2.0, phase: 0.0, offset: 0.0 }],
+                terms: vec![
+                    Signal::constant(2.0),
+                    Signal::Sine {
+                        amplitude: 1.0,
+                        omega: 2.0,
+                        phase: 0.0,
+                        offset: 0.0,
+                    },
+                ],
             },
         ];
         for s in &signals {
             for k in 0..40 {
                 let t = 0.137 + 0.1 * k as f64;
                 let (a, n) = (s.derivative(t), central_difference(s, t));
-                assert!((a - n).abs() < 1e-5 * (1.0 + a.abs()), "{s:?} at {t}: {a} vs {n}");
+                assert!(
+                    (a - n).abs() < 1e-5 * (1.0 + a.abs()),
+                    "{s:?} at {t}: {a} vs {n}"
+                );
             }
         }
     }
 
     #[test]
     fn step_switches_at_its_time() {
-        let s = Signal::Step { time: 2.0, before: 1.0, after: 3.0 };
+        let s = Signal::Step {
+            time: 2.0,
+            before: 1.0,
+            after: 3.0,
+        };
         assert_eq!(s.value(1.999), 1.0);
         assert_eq!(s.value(2.0), 3.0);
         assert!(s.has_jump());

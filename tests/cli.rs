@@ -4,7 +4,11 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 fn skidpad(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_skidpad")).args(args).current_dir(dir).output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_skidpad"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
 }
 
 fn text(b: &[u8]) -> String {
@@ -18,10 +22,21 @@ fn worlds() -> std::path::PathBuf {
 #[test]
 fn run_writes_trace_summary_and_plots() {
     let tmp = tempfile::tempdir().unwrap();
-    let o = skidpad(&["run", worlds().join("paper-fig7.json").to_str().unwrap(), "--out", "o"], tmp.path());
+    let o = skidpad(
+        &[
+            "run",
+            worlds().join("paper-fig7.json").to_str().unwrap(),
+            "--out",
+            "o",
+        ],
+        tmp.path(),
+    );
     assert!(o.status.success(), "{}", text(&o.stderr));
     let out = text(&o.stdout);
-    assert!(out.contains("paper-fig7") && out.contains("x_e") && out.contains("[pass]"), "{out}");
+    assert!(
+        out.contains("paper-fig7") && out.contains("x_e") && out.contains("[pass]"),
+        "{out}"
+    );
     let dir = tmp.path().join("o");
     let csv = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
     let header = csv.lines().next().unwrap();
@@ -29,7 +44,8 @@ fn run_writes_trace_summary_and_plots() {
         "t,x,y,theta,x_d,y_d,theta_d,x_e,y_e,theta_e,v,w,eta_v,eta_w,mu,eta_v_hat,eta_w_hat,mu_hat"
     ));
     assert_eq!(csv.lines().count(), 12_002); // header + 12 001 rows (t = 0 … 12 s)
-    let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
     for k in ["t01", "t02", "t03", "t05"] {
         assert!(summary["bounds"][k].as_f64().is_some(), "{k}");
     }
@@ -40,7 +56,10 @@ fn run_writes_trace_summary_and_plots() {
         assert!(s.starts_with("<svg"), "{svg}");
     }
     // no temporary files left behind
-    let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
     assert_eq!(names.len(), 6, "{names:?}");
 }
 
@@ -57,16 +76,26 @@ fn run_without_world_runs_the_default() {
 #[test]
 fn invalid_world_exits_2_with_one_line() {
     let tmp = tempfile::tempdir().unwrap();
-    std::fs::write(tmp.path().join("bad.json"), r#"{"controller": {"type": "paper", "t_c05": -3}}"#).unwrap();
+    std::fs::write(
+        tmp.path().join("bad.json"),
+        r#"{"controller": {"type": "paper", "t_c05": -3}}"#,
+    )
+    .unwrap();
     for cmd in ["run", "validate"] {
         let o = skidpad(&[cmd, "bad.json"], tmp.path());
         assert_eq!(o.status.code(), Some(2), "{cmd}");
         let err = text(&o.stderr);
         assert_eq!(err.lines().count(), 1, "{err}");
-        assert!(err.contains("bad.json: controller.t_c05 = -3: must be > 0"), "{err}");
+        assert!(
+            err.contains("bad.json: controller.t_c05 = -3: must be > 0"),
+            "{err}"
+        );
         assert!(!err.contains("panicked"));
     }
-    assert!(!tmp.path().join("out").exists(), "nothing written for an invalid world");
+    assert!(
+        !tmp.path().join("out").exists(),
+        "nothing written for an invalid world"
+    );
 }
 
 #[test]
@@ -80,9 +109,22 @@ fn unknown_world_exits_2() {
 #[test]
 fn validate_reports_every_file() {
     let w = worlds();
-    let o = skidpad(&["validate", w.join("paper-fig7.json").to_str().unwrap(), w.join("clockwise.json").to_str().unwrap()], &w);
+    let o = skidpad(
+        &[
+            "validate",
+            w.join("paper-fig7.json").to_str().unwrap(),
+            w.join("clockwise.json").to_str().unwrap(),
+        ],
+        &w,
+    );
     assert!(o.status.success());
-    assert_eq!(text(&o.stdout).lines().filter(|l| l.starts_with("ok: ")).count(), 2);
+    assert_eq!(
+        text(&o.stdout)
+            .lines()
+            .filter(|l| l.starts_with("ok: "))
+            .count(),
+        2
+    );
 }
 
 #[test]
@@ -94,17 +136,34 @@ fn diverging_run_exits_3_and_keeps_its_trace() {
             "controller": {"type": "paper", "t_c03": 0.1, "t_c04": 0.2, "t_c05": 0.3}}"#,
     )
     .unwrap();
-    let o = skidpad(&["run", "wild.json", "--out", "o", "--no-plots"], tmp.path());
+    let o = skidpad(
+        &["run", "wild.json", "--out", "o", "--no-plots"],
+        tmp.path(),
+    );
     assert_eq!(o.status.code(), Some(3), "{}", text(&o.stdout));
     assert!(text(&o.stdout).contains("STOPPED"));
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(tmp.path().join("o/summary.json")).unwrap()).unwrap();
     assert_eq!(summary["outcome"]["completed"], false);
-    assert!(summary["outcome"]["stopped"]["reason"].as_str().unwrap().contains("diverged"));
-    let rows = std::fs::read_to_string(tmp.path().join("o/trace.csv")).unwrap().lines().count();
+    assert!(
+        summary["outcome"]["stopped"]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("diverged")
+    );
+    let rows = std::fs::read_to_string(tmp.path().join("o/trace.csv"))
+        .unwrap()
+        .lines()
+        .count();
     assert!(rows > 2 && rows < 12_000, "{rows}");
     // a stopped run fails every bound it did not reach
-    assert!(summary["checks"].as_array().unwrap().iter().all(|c| c["pass"] == false));
+    assert!(
+        summary["checks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|c| c["pass"] == false)
+    );
 }
 
 #[test]
@@ -127,7 +186,10 @@ fn two_processes_write_identical_traces() {
     let tmp = tempfile::tempdir().unwrap();
     let w = worlds().join("clockwise.json");
     for dir in ["a", "b"] {
-        let o = skidpad(&["run", w.to_str().unwrap(), "--out", dir, "-q"], tmp.path());
+        let o = skidpad(
+            &["run", w.to_str().unwrap(), "--out", dir, "-q"],
+            tmp.path(),
+        );
         assert!(o.status.success());
     }
     for f in ["trace.csv", "summary.json", "errors.svg"] {

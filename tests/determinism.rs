@@ -12,7 +12,13 @@ fn same_world_same_seed_same_bytes_and_other_seed_other_noise() {
                "plant": {{"type": "kinematic", "mu": {{"type": "sum", "terms": [{{"type": "constant", "value": 1}}, {{"type": "noise", "amplitude": 0.3, "bandwidth": 5}}]}}}}}}"#
         )
     };
-    let run = |seed| trace_csv(&run_world(&parse_world(&text(seed), "n.json").unwrap()).unwrap().trace);
+    let run = |seed| {
+        trace_csv(
+            &run_world(&parse_world(&text(seed), "n.json").unwrap())
+                .unwrap()
+                .trace,
+        )
+    };
     let (a, b, c) = (run(7), run(7), run(8));
     assert!(a == b, "two runs of one world differ");
     assert!(a != c, "the seed must change the noise");
@@ -29,7 +35,10 @@ fn trace_csv_reads_back_exactly() {
         for (j, f) in rec.iter().enumerate() {
             let v: f64 = f.parse().unwrap();
             let orig = out.trace.row(i)[j];
-            assert!(v == orig || (v.is_nan() && orig.is_nan()), "row {i} col {j}");
+            assert!(
+                v == orig || (v.is_nan() && orig.is_nan()),
+                "row {i} col {j}"
+            );
         }
     }
 }

@@ -9,13 +9,41 @@ use skidpad::signal::Signal;
 #[test]
 fn error_dynamics_match_finite_differences() {
     let d = 0.3;
-    let eta_v = Signal::Cosine { amplitude: 0.4, omega: 3.0, phase: 0.0, offset: 0.1 };
-    let eta_w = Signal::Sine { amplitude: 0.7, omega: 1.0, phase: 0.0, offset: 0.0 };
-    let mu = Signal::Sine { amplitude: 0.5, omega: 2.0, phase: 1.0, offset: 0.3 };
-    let reference = Reference::Circle { v_d: 2.0, w_d: 0.8, start: [0.0; 3] };
-    let mut plant = KinematicPlant::new(d, [0.5, -0.7, 0.4], eta_v.clone(), eta_w.clone(), mu.clone());
+    let eta_v = Signal::Cosine {
+        amplitude: 0.4,
+        omega: 3.0,
+        phase: 0.0,
+        offset: 0.1,
+    };
+    let eta_w = Signal::Sine {
+        amplitude: 0.7,
+        omega: 1.0,
+        phase: 0.0,
+        offset: 0.0,
+    };
+    let mu = Signal::Sine {
+        amplitude: 0.5,
+        omega: 2.0,
+        phase: 1.0,
+        offset: 0.3,
+    };
+    let reference = Reference::Circle {
+        v_d: 2.0,
+        w_d: 0.8,
+        start: [0.0; 3],
+    };
+    let mut plant = KinematicPlant::new(
+        d,
+        [0.5, -0.7, 0.4],
+        eta_v.clone(),
+        eta_w.clone(),
+        mu.clone(),
+    );
     let h = 1e-5;
-    let cmd = |t: f64| Command { v: 1.5 + 0.5 * (0.7 * t).sin(), w: 0.6 + 0.3 * (1.3 * t).cos() };
+    let cmd = |t: f64| Command {
+        v: 1.5 + 0.5 * (0.7 * t).sin(),
+        w: 0.6 + 0.3 * (1.3 * t).cos(),
+    };
     let errors = |p: &KinematicPlant, t: f64| {
         let s = p.state();
         tracking_errors(s[0], s[1], s[2], &reference.sample(t))
@@ -30,19 +58,31 @@ fn error_dynamics_match_finite_differences() {
             fwd.step(u, h).unwrap();
             let e1 = errors(&fwd, t + h);
             // backward: reverse-time step of the same ODE from t
-            let mut rev = KinematicPlant::new(d, plant.state(), eta_v.clone(), eta_w.clone(), mu.clone());
+            let mut rev =
+                KinematicPlant::new(d, plant.state(), eta_v.clone(), eta_w.clone(), mu.clone());
             rev_step(&mut rev, t, u, h);
             let e0 = errors(&rev, t - h);
             let (xe, ye, te) = errors(&plant, t);
-            let fd = [(e1.0 - e0.0) / (2.0 * h), (e1.1 - e0.1) / (2.0 * h), wrap_angle(e1.2 - e0.2) / (2.0 * h)];
+            let fd = [
+                (e1.0 - e0.0) / (2.0 * h),
+                (e1.1 - e0.1) / (2.0 * h),
+                wrap_angle(e1.2 - e0.2) / (2.0 * h),
+            ];
             let r = reference.sample(t);
             let (ev, ew, em) = (eta_v.value(t), eta_w.value(t), mu.value(t));
             // MATH.md §4
             let xe_dot = r.v * te.cos() + ye * (u.w - ew) - u.v + ev;
             let ye_dot = r.v * te.sin() - (xe + d) * (u.w - ew) - em;
             let te_dot = r.w - u.w + ew;
-            for (name, a, b) in [("ẋ_e", xe_dot, fd[0]), ("ẏ_e", ye_dot, fd[1]), ("θ̇_e", te_dot, fd[2])] {
-                assert!((a - b).abs() < 1e-6, "{name} at t = {t}: formula {a}, finite difference {b}");
+            for (name, a, b) in [
+                ("ẋ_e", xe_dot, fd[0]),
+                ("ẏ_e", ye_dot, fd[1]),
+                ("θ̇_e", te_dot, fd[2]),
+            ] {
+                assert!(
+                    (a - b).abs() < 1e-6,
+                    "{name} at t = {t}: formula {a}, finite difference {b}"
+                );
             }
             // The print's y row (+d w and +μ, Erratum E2) is wrong wherever μ + d w ≠ 0.
             let printed = r.v * te.sin() - xe * (u.w - ew) + d * u.w + em;
@@ -60,7 +100,11 @@ fn rev_step(p: &mut KinematicPlant, t: f64, u: Command, h: f64) {
         let td = u.w - p.eta_w.value(tt);
         let v = u.v - p.eta_v.value(tt);
         let lat = p.mu.value(tt) + p.d * td;
-        [v * s[2].cos() - lat * s[2].sin(), v * s[2].sin() + lat * s[2].cos(), td]
+        [
+            v * s[2].cos() - lat * s[2].sin(),
+            v * s[2].sin() + lat * s[2].cos(),
+            td,
+        ]
     };
     let s = p.state();
     let k1 = f(t, s);

@@ -27,12 +27,21 @@ fn paper_fig7_settles_as_the_theorems_promise() {
     assert!(worst_x <= 0.15, "x_e − offset after 6.5 s: {worst_x}");
     // Every error settled before T05 (E6's total bound), to its expected value.
     let t05 = b.t05.unwrap();
-    for (name, e) in [("x_e", &s.errors.x_e), ("y_e", &s.errors.y_e), ("theta_e", &s.errors.theta_e)] {
+    for (name, e) in [
+        ("x_e", &s.errors.x_e),
+        ("y_e", &s.errors.y_e),
+        ("theta_e", &s.errors.theta_e),
+    ] {
         let st = e.settling_time.unwrap_or(f64::INFINITY);
         assert!(st < t05, "{name} settled at {st}, T05 = {t05}");
     }
     // RMS of the estimation errors of η̂_w and μ̂ after 1 s below 0.1.
-    let (ew, ewh, m, mh) = (col(tr, "eta_w"), col(tr, "eta_w_hat"), &mu, col(tr, "mu_hat"));
+    let (ew, ewh, m, mh) = (
+        col(tr, "eta_w"),
+        col(tr, "eta_w_hat"),
+        &mu,
+        col(tr, "mu_hat"),
+    );
     let rms_w = rms_from(tr, 1.0, |i| ewh[i] - ew[i]);
     let rms_mu = rms_from(tr, 1.0, |i| mh[i] - m[i]);
     assert!(rms_w < 0.1 && rms_mu < 0.1, "rms η̂_w {rms_w}, μ̂ {rms_mu}");
@@ -50,7 +59,11 @@ fn each_estimate_is_inside_its_tolerance_after_its_bound() {
     let tr = &out.trace;
     let tol = w.metrics.tol_estimate;
     let (t01, t02) = (s.bounds.t01.unwrap(), s.bounds.t02.unwrap());
-    for (est, truth, from) in [("eta_w_hat", "eta_w", t01), ("mu_hat", "mu", t02), ("eta_v_hat", "eta_v", t02)] {
+    for (est, truth, from) in [
+        ("eta_w_hat", "eta_w", t01),
+        ("mu_hat", "mu", t02),
+        ("eta_v_hat", "eta_v", t02),
+    ] {
         let (a, b) = (col(tr, est), col(tr, truth));
         let worst = worst_from(tr, from, |i| a[i] - b[i]);
         assert!(worst <= tol, "{est} after {from}: {worst} > {tol}");
@@ -71,7 +84,10 @@ fn shorter_predefined_times_settle_earlier() {
     for c in &s9.checks {
         assert!(c.pass, "{c:?}");
     }
-    let (a, b) = (s9.errors.x_e.settling_time.unwrap(), s7.errors.x_e.settling_time.unwrap());
+    let (a, b) = (
+        s9.errors.x_e.settling_time.unwrap(),
+        s7.errors.x_e.settling_time.unwrap(),
+    );
     assert!(a < b, "fig9 x_e settled at {a}, fig7 at {b}");
     assert!(a < s9.bounds.t05.unwrap());
 }
@@ -82,7 +98,12 @@ fn point_tracking_zeroes_the_position_with_the_crab_angle() {
     let (out, s) = run(&w);
     let tr = &out.trace;
     let bound = s.bounds.t05.unwrap();
-    let (xe, ye, th, mu) = (col(tr, "x_e"), col(tr, "y_e"), col(tr, "theta_e"), col(tr, "mu"));
+    let (xe, ye, th, mu) = (
+        col(tr, "x_e"),
+        col(tr, "y_e"),
+        col(tr, "theta_e"),
+        col(tr, "mu"),
+    );
     assert!(worst_from(tr, bound, |i| xe[i]) < 0.01);
     assert!(worst_from(tr, bound, |i| ye[i]) < 0.01);
     // θ_e = asin((μ + d w_d) / v_d) (MATH.md §8), here asin(2.1 / 5)
@@ -98,7 +119,9 @@ fn section_3_3_redesign_leaves_a_measured_residual() {
     let w = world("paper-fig10");
     let (out, s) = run(&w);
     assert!(out.stopped.is_none());
-    let r = s.redesign_residual.expect("the summary reports the residual");
+    let r = s
+        .redesign_residual
+        .expect("the summary reports the residual");
     assert!(r.is_finite());
     // Reported, not claimed zero: with μ + d w_d = 2.1 the position error cannot vanish
     // while θ_e does; θ_e itself still settles.
@@ -128,7 +151,11 @@ fn paper_run_breaks_assumption_1_on_eta_v_and_says_so() {
     let (_, s) = run(&world("paper-fig7"));
     let a = s.assumption1.unwrap();
     assert!(!a.eta_v.holds);
-    assert!((a.eta_v.max_abs_rate - 4.0).abs() < 0.01, "{}", a.eta_v.max_abs_rate);
+    assert!(
+        (a.eta_v.max_abs_rate - 4.0).abs() < 0.01,
+        "{}",
+        a.eta_v.max_abs_rate
+    );
     assert!(a.eta_w.holds && a.mu.holds);
 }
 
@@ -138,16 +165,23 @@ fn paper_controller_refuses_a_straight_reference() {
         r#"{"reference": {"type": "profile", "v_d": {"type": "constant", "value": 1.0},
              "w_d": {"type": "ramp", "start": 2.0, "end": 4.0, "from": 0.5, "to": 0.0}}}"#,
     );
-    let err = skidpad::sim::Simulation::new(&w).err().expect("must refuse");
+    let err = skidpad::sim::Simulation::new(&w)
+        .err()
+        .expect("must refuse");
     let msg = err.to_string();
     assert!(msg.contains("w_min") && msg.contains("point"), "{msg}");
 }
 
 #[test]
 fn dropping_the_mu_hat_dot_term_still_converges() {
-    let mut text: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/paper-fig7.json")).unwrap())
-            .unwrap();
+    let mut text: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/worlds/paper-fig7.json"
+        ))
+        .unwrap(),
+    )
+    .unwrap();
     text["controller"]["mu_hat_dot"] = serde_json::Value::Bool(false);
     let w = world_from(&text.to_string());
     let (_, s) = run(&w);
@@ -160,7 +194,11 @@ fn oracle_and_eso_observers_close_the_loop() {
         let w = world_from(&format!(r#"{{"observer": {obs}}}"#));
         let (out, s) = run(&w);
         assert!(out.stopped.is_none());
-        assert!(s.errors.y_e.tail_max_abs < 0.05, "{obs}: {}", s.errors.y_e.tail_max_abs);
+        assert!(
+            s.errors.y_e.tail_max_abs < 0.05,
+            "{obs}: {}",
+            s.errors.y_e.tail_max_abs
+        );
         assert!(s.errors.theta_e.tail_max_abs < 0.01, "{obs}");
     }
 }

@@ -43,12 +43,22 @@ fn dt_range() {
 
 #[test]
 fn too_many_steps() {
-    check(r#"{"duration": 100000, "dt": 0.00001}"#, "duration", "100000", "1e8 steps");
+    check(
+        r#"{"duration": 100000, "dt": 0.00001}"#,
+        "duration",
+        "100000",
+        "1e8 steps",
+    );
 }
 
 #[test]
 fn control_every_zero() {
-    check(r#"{"control_every": 0}"#, "control_every", "0", "[1, 10000]");
+    check(
+        r#"{"control_every": 0}"#,
+        "control_every",
+        "0",
+        "[1, 10000]",
+    );
 }
 
 #[test]
@@ -63,12 +73,22 @@ fn negative_offset() {
 
 #[test]
 fn circle_speed_must_be_positive() {
-    check(r#"{"reference": {"type": "circle", "v_d": 0}}"#, "reference.v_d", "0", "(0, 100]");
+    check(
+        r#"{"reference": {"type": "circle", "v_d": 0}}"#,
+        "reference.v_d",
+        "0",
+        "(0, 100]",
+    );
 }
 
 #[test]
 fn circle_needs_a_yaw_rate() {
-    check(r#"{"reference": {"type": "circle", "w_d": 0}}"#, "reference.w_d", "0", "non-zero");
+    check(
+        r#"{"reference": {"type": "circle", "w_d": 0}}"#,
+        "reference.w_d",
+        "0",
+        "non-zero",
+    );
 }
 
 #[test]
@@ -103,7 +123,12 @@ fn noise_bandwidth_positive() {
 
 #[test]
 fn empty_sum() {
-    check(r#"{"plant": {"type": "kinematic", "mu": {"type": "sum", "terms": []}}}"#, "plant.mu.terms", "[]", "at least one");
+    check(
+        r#"{"plant": {"type": "kinematic", "mu": {"type": "sum", "terms": []}}}"#,
+        "plant.mu.terms",
+        "[]",
+        "at least one",
+    );
 }
 
 #[test]
@@ -118,57 +143,112 @@ fn nested_sum_path() {
 
 #[test]
 fn observer_power_above_one() {
-    check(r#"{"observer": {"type": "predefined_time", "p": 1.0}}"#, "observer.p", "1", "p > 1");
+    check(
+        r#"{"observer": {"type": "predefined_time", "p": 1.0}}"#,
+        "observer.p",
+        "1",
+        "p > 1",
+    );
 }
 
 #[test]
 fn observer_gain_positive() {
-    check(r#"{"observer": {"type": "predefined_time", "k03": 0}}"#, "observer.k03", "0", "> 0");
+    check(
+        r#"{"observer": {"type": "predefined_time", "k03": 0}}"#,
+        "observer.k03",
+        "0",
+        "> 0",
+    );
 }
 
 #[test]
 fn observer_predefined_time_positive() {
-    check(r#"{"observer": {"type": "predefined_time", "t_c01": -0.1}}"#, "observer.t_c01", "-0.1", "> 0");
+    check(
+        r#"{"observer": {"type": "predefined_time", "t_c01": -0.1}}"#,
+        "observer.t_c01",
+        "-0.1",
+        "> 0",
+    );
 }
 
 #[test]
 fn observer_bound_non_negative() {
-    check(r#"{"observer": {"type": "predefined_time", "eps13": -2}}"#, "observer.eps13", "-2", "≥ 0");
+    check(
+        r#"{"observer": {"type": "predefined_time", "eps13": -2}}"#,
+        "observer.eps13",
+        "-2",
+        "≥ 0",
+    );
 }
 
 #[test]
 fn eso_bandwidth_stable_for_the_period() {
-    check(r#"{"observer": {"type": "eso", "omega_o": 2000}}"#, "observer.omega_o", "2000", "stable discrete ESO");
+    check(
+        r#"{"observer": {"type": "eso", "omega_o": 2000}}"#,
+        "observer.omega_o",
+        "2000",
+        "stable discrete ESO",
+    );
 }
 
 #[test]
 fn controller_predefined_time_positive() {
-    check(r#"{"controller": {"type": "paper", "t_c04": 0}}"#, "controller.t_c04", "0", "> 0");
+    check(
+        r#"{"controller": {"type": "paper", "t_c04": 0}}"#,
+        "controller.t_c04",
+        "0",
+        "> 0",
+    );
 }
 
 #[test]
 fn controller_w_min_positive() {
-    check(r#"{"controller": {"type": "paper", "w_min": 0}}"#, "controller.w_min", "0", "> 0");
+    check(
+        r#"{"controller": {"type": "paper", "w_min": 0}}"#,
+        "controller.w_min",
+        "0",
+        "> 0",
+    );
 }
 
 #[test]
 fn point_law_needs_an_offset() {
-    check(r#"{"robot": {"d": 0}, "controller": {"type": "point"}}"#, "robot.d", "0", "point-tracking");
+    check(
+        r#"{"robot": {"d": 0}, "controller": {"type": "point"}}"#,
+        "robot.d",
+        "0",
+        "point-tracking",
+    );
 }
 
 #[test]
 fn kanayama_gains_non_negative() {
-    check(r#"{"controller": {"type": "kanayama", "k_y": -1}}"#, "controller.k_y", "-1", "≥ 0");
+    check(
+        r#"{"controller": {"type": "kanayama", "k_y": -1}}"#,
+        "controller.k_y",
+        "-1",
+        "≥ 0",
+    );
 }
 
 #[test]
 fn metrics_tolerance_positive() {
-    check(r#"{"metrics": {"tol_y_e": 0}}"#, "metrics.tol_y_e", "0", "> 0");
+    check(
+        r#"{"metrics": {"tol_y_e": 0}}"#,
+        "metrics.tol_y_e",
+        "0",
+        "> 0",
+    );
 }
 
 #[test]
 fn tail_start_within_duration() {
-    check(r#"{"duration": 5, "metrics": {"tail_start": 7}}"#, "metrics.tail_start", "7", "[0, duration = 5]");
+    check(
+        r#"{"duration": 5, "metrics": {"tail_start": 7}}"#,
+        "metrics.tail_start",
+        "7",
+        "[0, duration = 5]",
+    );
 }
 
 #[test]
@@ -176,7 +256,10 @@ fn unknown_field_names_its_path() {
     let e = err(r#"{"robot": {"d": 0.1, "mass": 3}}"#);
     let msg = e.to_string();
     assert!(matches!(e, WorldError::Parse { .. }), "{msg}");
-    assert!(msg.contains("robot") && msg.contains("unknown field `mass`"), "{msg}");
+    assert!(
+        msg.contains("robot") && msg.contains("unknown field `mass`"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -196,7 +279,10 @@ fn unknown_variant_is_refused() {
 #[test]
 fn not_json_is_refused() {
     let msg = err("{ duration: 3 ").to_string();
-    assert!(msg.starts_with("w.json: ") && msg.contains("line 1"), "{msg}");
+    assert!(
+        msg.starts_with("w.json: ") && msg.contains("line 1"),
+        "{msg}"
+    );
 }
 
 #[test]

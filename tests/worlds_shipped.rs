@@ -24,24 +24,39 @@ fn every_world_file_validates_and_is_built_in() {
         let w = parse_world(&text, &f.display().to_string()).unwrap_or_else(|e| panic!("{e}"));
         let stem = f.file_stem().unwrap().to_str().unwrap();
         assert_eq!(w.name, stem, "a world's name is its file stem");
-        assert_eq!(builtin::find(stem), Some(text.as_str()), "{stem} must be built in, byte for byte");
+        assert_eq!(
+            builtin::find(stem),
+            Some(text.as_str()),
+            "{stem} must be built in, byte for byte"
+        );
     }
-    assert_eq!(builtin::BUILTIN.len(), files.len(), "every built-in world is a file of worlds/");
+    assert_eq!(
+        builtin::BUILTIN.len(),
+        files.len(),
+        "every built-in world is a file of worlds/"
+    );
     assert!(builtin::find(builtin::DEFAULT_WORLD).is_some());
 }
 
 #[test]
 fn schema_file_is_current() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/schema/world.schema.json");
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/schema/world.schema.json");
     let on_disk = std::fs::read_to_string(path).unwrap();
-    assert_eq!(on_disk.trim_end(), schema_json().trim_end(), "run `skidpad schema > worlds/schema/world.schema.json`");
+    assert_eq!(
+        on_disk.trim_end(),
+        schema_json().trim_end(),
+        "run `skidpad schema > worlds/schema/world.schema.json`"
+    );
     let v: serde_json::Value = serde_json::from_str(&on_disk).unwrap();
     assert!(v["properties"]["controller"].is_object());
 }
 
 fn number() -> impl Strategy<Value = String> {
     prop_oneof![
-        any::<f64>().prop_filter("finite", |x| x.is_finite()).prop_map(|x| format!("{x:e}")),
+        any::<f64>()
+            .prop_filter("finite", |x| x.is_finite())
+            .prop_map(|x| format!("{x:e}")),
         (-5i64..5).prop_map(|x| x.to_string()),
         Just("0".to_string()),
         Just("-0.0".to_string()),

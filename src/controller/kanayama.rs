@@ -32,6 +32,12 @@ impl Controller for Kanayama {
         let a = self.k_x * e.x;
         let b = r.v * self.k_y * e.y;
         let c = r.v * self.k_theta * e.theta.sin();
-        ControlOutput { command: Command { v: r.v * e.theta.cos() + a, w: r.w + b + c }, terms: [a, b, c, 0.0] }
+        ControlOutput {
+            command: Command {
+                v: r.v * e.theta.cos() + a,
+                w: r.w + b + c,
+            },
+            terms: [a, b, c, 0.0],
+        }
     }
 }

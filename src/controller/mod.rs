@@ -66,7 +66,12 @@ pub trait Controller: Send {
     /// Names of the four entries of [`ControlOutput::terms`] (trace columns).
     fn term_names(&self) -> [&'static str; 4];
     /// Refuses a reference the law cannot serve on `[0, horizon]`.
-    fn check_reference(&self, _reference: &Reference, _horizon: f64, _dt: f64) -> Result<(), ControllerError> {
+    fn check_reference(
+        &self,
+        _reference: &Reference,
+        _horizon: f64,
+        _dt: f64,
+    ) -> Result<(), ControllerError> {
         Ok(())
     }
     /// The command for this control instant.

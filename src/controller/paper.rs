@@ -49,17 +49,30 @@ impl PaperController {
 
 impl Controller for PaperController {
     fn name(&self) -> &'static str {
-        if self.redesign { "paper_redesign" } else { "paper" }
+        if self.redesign {
+            "paper_redesign"
+        } else {
+            "paper"
+        }
     }
 
     fn term_names(&self) -> [&'static str; 4] {
         ["phi03", "x_e_star", "s", "phi05"]
     }
 
-    fn check_reference(&self, reference: &Reference, horizon: f64, dt: f64) -> Result<(), ControllerError> {
+    fn check_reference(
+        &self,
+        reference: &Reference,
+        horizon: f64,
+        dt: f64,
+    ) -> Result<(), ControllerError> {
         let (w, t) = reference.min_abs_w(horizon, dt);
         if w < self.w_min {
-            return Err(ControllerError::YawRateTooSmall { w, t, w_min: self.w_min });
+            return Err(ControllerError::YawRateTooSmall {
+                w,
+                t,
+                w_min: self.w_min,
+            });
         }
         Ok(())
     }
@@ -80,9 +93,13 @@ impl Controller for PaperController {
         let s = e.x - x_e_star;
         let y_e_dot_hat = r.v * e.theta.sin() - (e.x + d) * (w - est.eta_w) - est.mu;
         let mu_dot = if self.use_mu_hat_dot { est.mu_dot } else { 0.0 };
-        let x_e_star_dot = (slope04 * y_e_dot_hat - mu_dot) / w_d - (phi04 - est.mu) * r.w_dot / (w_d * w_d);
+        let x_e_star_dot =
+            (slope04 * y_e_dot_hat - mu_dot) / w_d - (phi04 - est.mu) * r.w_dot / (w_d * w_d);
         let phi05 = self.phi05.phi_discrete(s, h, self.discretization);
         let v = r.v * e.theta.cos() + e.y * (w - est.eta_w) + est.eta_v - x_e_star_dot + phi05;
-        ControlOutput { command: Command { v, w }, terms: [phi03, x_e_star, s, phi05] }
+        ControlOutput {
+            command: Command { v, w },
+            terms: [phi03, x_e_star, s, phi05],
+        }
     }
 }

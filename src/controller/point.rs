@@ -43,6 +43,9 @@ impl Controller for PointTracking {
         let (gx, gy) = to_body(theta, vx_d + phi_x, vy_d + phi_y);
         let v = gx + est.eta_v;
         let w = (gy - est.mu) / input.d + est.eta_w;
-        ControlOutput { command: Command { v, w }, terms: [phi_x, phi_y, gx, gy] }
+        ControlOutput {
+            command: Command { v, w },
+            terms: [phi_x, phi_y, gx, gy],
+        }
     }
 }

@@ -52,7 +52,13 @@ impl PredefinedTime {
     /// (checked by world validation).
     pub fn new(k01: f64, k02: f64, p: f64, t_c: f64) -> Self {
         let scale = t_max(k01, k02, p) / t_c;
-        Self { k01, k02, p, t_c, scale }
+        Self {
+            k01,
+            k02,
+            p,
+            t_c,
+            scale,
+        }
     }
 
     /// `T_max / T_c`, dimensionless.
@@ -71,7 +77,11 @@ impl PredefinedTime {
     #[inline]
     pub fn slope(&self, z: f64) -> f64 {
         let a = z.abs();
-        let pow = if self.p == 2.0 { a } else { a.powf(self.p - 1.0) };
+        let pow = if self.p == 2.0 {
+            a
+        } else {
+            a.powf(self.p - 1.0)
+        };
         self.scale * self.k01 * self.p * pow
     }
 
@@ -79,7 +89,12 @@ impl PredefinedTime {
     /// Always `|u| ≤ |z|` and `sign(u) ∈ {0, sign(z)}`.
     #[inline]
     pub fn implicit_step(&self, z: f64, h: f64) -> f64 {
-        implicit_reaching_step(z, h * self.scale * self.k01, h * self.scale * self.k02, self.p)
+        implicit_reaching_step(
+            z,
+            h * self.scale * self.k01,
+            h * self.scale * self.k02,
+            self.p,
+        )
     }
 
     /// The value of `Φ_Tc(z)` to apply over a step of `h` s.
@@ -153,7 +168,11 @@ mod tests {
         let q = 1.0 / (p - 1.0).min(1.0);
         let tail_integrand = |r: f64| {
             if r == 0.0 {
-                return if q * (p - 1.0) - 1.0 > 0.0 { 0.0 } else { q / k01 };
+                return if q * (p - 1.0) - 1.0 > 0.0 {
+                    0.0
+                } else {
+                    q / k01
+                };
             }
             let s = r.powf(q);
             f(1.0 / s) / (s * s) * q * r.powf(q - 1.0)
@@ -163,7 +182,12 @@ mod tests {
 
     #[test]
     fn t_max_closed_form_matches_numerical_integral() {
-        for &(k01, k02, p) in &[(5.0, 2.0, 2.0), (1.0, 1.0, 3.0), (0.5, 4.0, 1.5), (10.0, 0.3, 2.5)] {
+        for &(k01, k02, p) in &[
+            (5.0, 2.0, 2.0),
+            (1.0, 1.0, 3.0),
+            (0.5, 4.0, 1.5),
+            (10.0, 0.3, 2.5),
+        ] {
             let closed = t_max(k01, k02, p);
             let numeric = numeric_t_max(k01, k02, p);
             assert!(
@@ -237,7 +261,10 @@ mod tests {
                 assert!(u == 0.0 || u.signum() == z.signum());
                 if u != 0.0 {
                     let resid = u + h * phi.phi(u) - z;
-                    assert!(resid.abs() < 1e-9 * z.abs().max(1.0), "p={p} z={z}: {resid}");
+                    assert!(
+                        resid.abs() < 1e-9 * z.abs().max(1.0),
+                        "p={p} z={z}: {resid}"
+                    );
                 } else {
                     assert!(z.abs() <= h * phi.scale() * phi.k02 + 1e-15);
                 }
@@ -254,7 +281,10 @@ mod tests {
             ze -= h * phi.phi_discrete(ze, h, Discretization::Explicit);
             zi -= h * phi.phi_discrete(zi, h, Discretization::Implicit);
         }
-        assert!(ze.abs() > 1e3 || !ze.is_finite(), "explicit Euler should diverge here: {ze}");
+        assert!(
+            ze.abs() > 1e3 || !ze.is_finite(),
+            "explicit Euler should diverge here: {ze}"
+        );
         assert_eq!(zi, 0.0);
     }
 }

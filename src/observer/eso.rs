@@ -38,7 +38,12 @@ pub struct LinearEso {
 impl LinearEso {
     /// An ESO with bandwidth `omega_o` (rad/s).
     pub fn new(omega_o: f64) -> Self {
-        Self { omega_o, eta_w: EsoChannel::default(), mu: EsoChannel::default(), eta_v: EsoChannel::default() }
+        Self {
+            omega_o,
+            eta_w: EsoChannel::default(),
+            mu: EsoChannel::default(),
+            eta_v: EsoChannel::default(),
+        }
     }
 }
 
@@ -54,7 +59,12 @@ impl Observer for LinearEso {
         let (a_x, a_y, _) = channel_drifts(input, eta_w);
         let (minus_mu, minus_mu_dot) = self.mu.update(e.y, a_y, w, h);
         let (eta_v, _) = self.eta_v.update(e.x, a_x, w, h);
-        Estimate { eta_v, eta_w, mu: -minus_mu, mu_dot: -minus_mu_dot }
+        Estimate {
+            eta_v,
+            eta_w,
+            mu: -minus_mu,
+            mu_dot: -minus_mu_dot,
+        }
     }
 }
 

@@ -18,6 +18,11 @@ impl Observer for Oracle {
         let t = input.truth;
         let mu_dot = self.last_mu.map_or(0.0, |m| (t.mu - m) / input.h);
         self.last_mu = Some(t.mu);
-        Estimate { eta_v: t.eta_v, eta_w: t.eta_w, mu: t.mu, mu_dot }
+        Estimate {
+            eta_v: t.eta_v,
+            eta_w: t.eta_w,
+            mu: t.mu,
+            mu_dot,
+        }
     }
 }

@@ -46,7 +46,16 @@ pub struct PtChannel {
 impl PtChannel {
     /// A channel with `δ̂(0) = 0`.
     pub fn new(gains: PtChannelGains, discretization: Discretization) -> Self {
-        Self { gains, discretization, z_hat: 0.0, delta_hat: 0.0, started: false, sigma: 0.0, e: 0.0, delta_hat_dot: 0.0 }
+        Self {
+            gains,
+            discretization,
+            z_hat: 0.0,
+            delta_hat: 0.0,
+            started: false,
+            sigma: 0.0,
+            e: 0.0,
+            delta_hat_dot: 0.0,
+        }
     }
 
     /// Current `δ̂`.
@@ -80,8 +89,12 @@ impl PtChannel {
                 // σ⁺ + h R(σ⁺) = σ + h (|e| + k03) δ̂, and δ̂⁺ − δ̂ = σ − σ⁺.
                 let s = g.phi.scale();
                 let target = sigma + h * damping * self.delta_hat;
-                let sigma_next =
-                    implicit_reaching_step(target, h * s * g.phi.k01, h * (s * g.phi.k02 + switching), g.phi.p);
+                let sigma_next = implicit_reaching_step(
+                    target,
+                    h * s * g.phi.k01,
+                    h * (s * g.phi.k02 + switching),
+                    g.phi.p,
+                );
                 sigma - sigma_next
             }
         };
@@ -106,8 +119,17 @@ pub struct PtObserver {
 
 impl PtObserver {
     /// Builds the cascade from each channel's gains.
-    pub fn new(eta_w: PtChannelGains, mu: PtChannelGains, eta_v: PtChannelGains, how: Discretization) -> Self {
-        Self { eta_w: PtChannel::new(eta_w, how), mu: PtChannel::new(mu, how), eta_v: PtChannel::new(eta_v, how) }
+    pub fn new(
+        eta_w: PtChannelGains,
+        mu: PtChannelGains,
+        eta_v: PtChannelGains,
+        how: Discretization,
+    ) -> Self {
+        Self {
+            eta_w: PtChannel::new(eta_w, how),
+            mu: PtChannel::new(mu, how),
+            eta_v: PtChannel::new(eta_v, how),
+        }
     }
 }
 
@@ -123,7 +145,12 @@ impl Observer for PtObserver {
         let (a_x, a_y, _) = channel_drifts(input, eta_w);
         let minus_mu = self.mu.update(e.y, r.y, a_y, h);
         let eta_v = self.eta_v.update(e.x, r.x, a_x, h);
-        Estimate { eta_v, eta_w, mu: -minus_mu, mu_dot: -self.mu.delta_hat_dot }
+        Estimate {
+            eta_v,
+            eta_w,
+            mu: -minus_mu,
+            mu_dot: -self.mu.delta_hat_dot,
+        }
     }
 }
 
@@ -132,7 +159,12 @@ mod tests {
     use super::*;
 
     fn gains(t_c: f64, eps0: f64, eps1: f64) -> PtChannelGains {
-        PtChannelGains { phi: PredefinedTime::new(5.0, 2.0, 2.0, t_c), k03: 20.0, eps0, eps1 }
+        PtChannelGains {
+            phi: PredefinedTime::new(5.0, 2.0, 2.0, t_c),
+            k03: 20.0,
+            eps0,
+            eps1,
+        }
     }
 
     /// A scalar channel `ż = a + δ(t)` integrated exactly; the estimate must

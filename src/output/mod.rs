@@ -32,40 +32,62 @@ pub enum OutputError {
 }
 
 /// Writes `bytes` to `path` atomically: a temporary file in the same folder,
-/// flushed, then renamed over `path`. A reader never sees a half-written file.
+/// then renamed over `path`, so a reader (or an interrupted run) never leaves
+/// or sees a half-written file. It does not `fsync`: that guards against power
+/// loss, not against a crash of skidpad, and costs more than formatting the trace.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
-    let err = |source| OutputError::Io { path: path.display().to_string(), source };
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let err = |source| OutputError::Io {
+        path: path.display().to_string(),
+        source,
+    };
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(err)?;
     tmp.write_all(bytes).map_err(err)?;
-    tmp.as_file().sync_all().map_err(err)?;
     tmp.persist(path).map_err(|e| err(e.error))?;
     Ok(())
 }
 
 /// Creates the output folder (and its parents).
 pub fn ensure_dir(dir: &Path) -> Result<(), OutputError> {
-    std::fs::create_dir_all(dir).map_err(|source| OutputError::Io { path: dir.display().to_string(), source })
+    std::fs::create_dir_all(dir).map_err(|source| OutputError::Io {
+        path: dir.display().to_string(),
+        source,
+    })
 }
 
 /// The trace as CSV bytes: a header of column names, then one row per record;
-/// numbers in Rust's shortest round-trip form, so the file reads back exactly.
+/// numbers in their shortest round-trip form (Ryū), so the file reads back
+/// exactly; non-finite values as `NaN`, `inf`, `-inf`.
 pub fn trace_csv(trace: &Trace) -> Vec<u8> {
-    use std::fmt::Write as _;
-    let mut out = Vec::with_capacity(trace.len() * trace.columns().len() * 12 + 256);
+    let mut out = Vec::with_capacity(trace.len() * trace.columns().len() * 20 + 256);
     {
         let mut w = csv::WriterBuilder::new().from_writer(&mut out);
-        w.write_record(trace.columns()).expect("writing to memory cannot fail");
-        let mut buf = String::with_capacity(32);
-        for row in trace.rows() {
-            for v in row {
-                buf.clear();
-                write!(buf, "{v}").expect("formatting to a String cannot fail");
-                w.write_field(buf.as_bytes()).expect("writing to memory cannot fail");
-            }
-            w.write_record(None::<&[u8]>).expect("writing to memory cannot fail");
-        }
+        w.write_record(trace.columns())
+            .expect("writing to memory cannot fail");
         w.flush().expect("writing to memory cannot fail");
+    }
+    // Numbers never need quoting, so rows are written directly.
+    let mut buf = ryu::Buffer::new();
+    for row in trace.rows() {
+        for (j, v) in row.iter().enumerate() {
+            if j > 0 {
+                out.push(b',');
+            }
+            let text = if v.is_finite() {
+                buf.format_finite(*v)
+            } else if v.is_nan() {
+                "NaN"
+            } else if *v > 0.0 {
+                "inf"
+            } else {
+                "-inf"
+            };
+            out.extend_from_slice(text.as_bytes());
+        }
+        out.push(b'\n');
     }
     out
 }
@@ -98,7 +120,11 @@ pub fn summary_table(s: &Summary) -> String {
     );
     match &s.outcome.stopped {
         None => {
-            let _ = writeln!(o, "completed: {} steps, {} trace rows", s.outcome.steps, s.outcome.rows);
+            let _ = writeln!(
+                o,
+                "completed: {} steps, {} trace rows",
+                s.outcome.steps, s.outcome.rows
+            );
         }
         Some(stop) => {
             let _ = writeln!(o, "STOPPED at t = {:.3} s: {}", stop.t, stop.reason);
@@ -113,8 +139,16 @@ pub fn summary_table(s: &Summary) -> String {
         opt(b.t03, "s"),
         opt(b.t05, "s")
     );
-    let _ = writeln!(o, "{:<9} {:>9} {:>9} {:>9} {:>11} {:>10} {:>10}", "error", "target", "rms", "max", "settled", "tail mean", "tail max");
-    for (n, e) in [("x_e", &s.errors.x_e), ("y_e", &s.errors.y_e), ("theta_e", &s.errors.theta_e)] {
+    let _ = writeln!(
+        o,
+        "{:<9} {:>9} {:>9} {:>9} {:>11} {:>10} {:>10}",
+        "error", "target", "rms", "max", "settled", "tail mean", "tail max"
+    );
+    for (n, e) in [
+        ("x_e", &s.errors.x_e),
+        ("y_e", &s.errors.y_e),
+        ("theta_e", &s.errors.theta_e),
+    ] {
         let _ = writeln!(
             o,
             "{:<9} {:>9.4} {:>9.4} {:>9.4} {:>11} {:>10.4} {:>10.4}",
@@ -127,9 +161,21 @@ pub fn summary_table(s: &Summary) -> String {
             e.tail_max_abs
         );
     }
-    let _ = writeln!(o, "{:<9} {:>9} {:>9} {:>9}", "estimate", "after", "rms", "max");
-    for (n, e) in [("eta_v", &s.estimation.eta_v), ("eta_w", &s.estimation.eta_w), ("mu", &s.estimation.mu)] {
-        let _ = writeln!(o, "{:<9} {:>9.3} {:>9.4} {:>9.4}", n, e.after, e.rms, e.max_abs);
+    let _ = writeln!(
+        o,
+        "{:<9} {:>9} {:>9} {:>9}",
+        "estimate", "after", "rms", "max"
+    );
+    for (n, e) in [
+        ("eta_v", &s.estimation.eta_v),
+        ("eta_w", &s.estimation.eta_w),
+        ("mu", &s.estimation.mu),
+    ] {
+        let _ = writeln!(
+            o,
+            "{:<9} {:>9.3} {:>9.4} {:>9.4}",
+            n, e.after, e.rms, e.max_abs
+        );
     }
     if let Some(off) = &s.steady_offset {
         let _ = writeln!(
@@ -139,7 +185,10 @@ pub fn summary_table(s: &Summary) -> String {
         );
     }
     if let Some(r) = s.redesign_residual {
-        let _ = writeln!(o, "Section 3.3 residual (tail max of |(x_e, y_e)|): {r:.4} m");
+        let _ = writeln!(
+            o,
+            "Section 3.3 residual (tail max of |(x_e, y_e)|): {r:.4} m"
+        );
     }
     if let Some(a) = &s.assumption1 {
         for (n, c) in [("eta_v", &a.eta_v), ("eta_w", &a.eta_w), ("mu", &a.mu)] {
@@ -152,7 +201,11 @@ pub fn summary_table(s: &Summary) -> String {
             }
         }
     }
-    let _ = writeln!(o, "control: rms v {:.3} m/s, rms w {:.3} rad/s, TV(v) {:.2}, TV(w) {:.2}", s.control.rms_v, s.control.rms_w, s.control.tv_v, s.control.tv_w);
+    let _ = writeln!(
+        o,
+        "control: rms v {:.3} m/s, rms w {:.3} rad/s, TV(v) {:.2}, TV(w) {:.2}",
+        s.control.rms_v, s.control.rms_w, s.control.tv_v, s.control.tv_w
+    );
     for c in &s.checks {
         let _ = writeln!(
             o,
@@ -183,8 +236,12 @@ fn observer_name(w: &crate::world::World) -> &'static str {
 
 fn controller_name(w: &crate::world::World) -> &'static str {
     match w.controller {
-        crate::world::ControllerSpec::Paper { redesign: false, .. } => "paper",
-        crate::world::ControllerSpec::Paper { redesign: true, .. } => "paper (Section 3.3 redesign)",
+        crate::world::ControllerSpec::Paper {
+            redesign: false, ..
+        } => "paper",
+        crate::world::ControllerSpec::Paper { redesign: true, .. } => {
+            "paper (Section 3.3 redesign)"
+        }
         crate::world::ControllerSpec::Point { .. } => "point",
         crate::world::ControllerSpec::Kanayama { .. } => "kanayama",
     }

@@ -26,20 +26,37 @@ pub struct KinematicPlant {
     state: [f64; 3],
     t: f64,
     last: Command,
+    /// `(η_v, η_w, μ)` at `t`, cached: each step evaluates the signals only at
+    /// `t + dt/2` and `t + dt`.
+    now: [f64; 3],
 }
 
 impl KinematicPlant {
     /// A plant with P at `start = (x, y, θ)` at `t = 0`.
     pub fn new(d: f64, start: [f64; 3], eta_v: Signal, eta_w: Signal, mu: Signal) -> Self {
-        Self { d, eta_v, eta_w, mu, state: start, t: 0.0, last: Command::default() }
+        let now = [eta_v.value(0.0), eta_w.value(0.0), mu.value(0.0)];
+        Self {
+            d,
+            eta_v,
+            eta_w,
+            mu,
+            state: start,
+            t: 0.0,
+            last: Command::default(),
+            now,
+        }
     }
 
-    /// Right-hand side of eq. (6).
+    fn disturbances(&self, t: f64) -> [f64; 3] {
+        [self.eta_v.value(t), self.eta_w.value(t), self.mu.value(t)]
+    }
+
+    /// Right-hand side of eq. (6) with the disturbances `dist = (η_v, η_w, μ)`.
     #[inline]
-    fn rate(&self, t: f64, s: &[f64; 3], cmd: Command) -> [f64; 3] {
-        let theta_dot = cmd.w - self.eta_w.value(t);
-        let u = cmd.v - self.eta_v.value(t);
-        let lat = self.mu.value(t) + self.d * theta_dot;
+    fn rate(&self, dist: &[f64; 3], s: &[f64; 3], cmd: Command) -> [f64; 3] {
+        let theta_dot = cmd.w - dist[1];
+        let u = cmd.v - dist[0];
+        let lat = dist[2] + self.d * theta_dot;
         let (sn, cs) = s[2].sin_cos();
         [u * cs - lat * sn, u * sn + lat * cs, theta_dot]
     }
@@ -53,6 +70,12 @@ impl KinematicPlant {
     pub fn set_state(&mut self, pose: [f64; 3]) {
         self.state = pose;
     }
+
+    /// Places the plant at time `t` (used by replays).
+    pub fn set_time(&mut self, t: f64) {
+        self.t = t;
+        self.now = self.disturbances(t);
+    }
 }
 
 impl Plant for KinematicPlant {
@@ -65,7 +88,7 @@ impl Plant for KinematicPlant {
     }
 
     fn measure(&self) -> Measurement {
-        let r = self.rate(self.t, &self.state, self.last);
+        let r = self.rate(&self.now, &self.state, self.last);
         Measurement {
             x: self.state[0],
             y: self.state[1],
@@ -77,25 +100,46 @@ impl Plant for KinematicPlant {
     }
 
     fn truth(&self) -> Truth {
-        Truth { eta_v: self.eta_v.value(self.t), eta_w: self.eta_w.value(self.t), mu: self.mu.value(self.t) }
+        Truth {
+            eta_v: self.now[0],
+            eta_w: self.now[1],
+            mu: self.now[2],
+        }
     }
 
     fn step(&mut self, cmd: Command, dt: f64) -> Result<(), PlantError> {
         let (t, s) = (self.t, self.state);
-        let k1 = self.rate(t, &s, cmd);
-        let s2 = [s[0] + 0.5 * dt * k1[0], s[1] + 0.5 * dt * k1[1], s[2] + 0.5 * dt * k1[2]];
-        let k2 = self.rate(t + 0.5 * dt, &s2, cmd);
-        let s3 = [s[0] + 0.5 * dt * k2[0], s[1] + 0.5 * dt * k2[1], s[2] + 0.5 * dt * k2[2]];
-        let k3 = self.rate(t + 0.5 * dt, &s3, cmd);
+        let (d0, d_half, d1) = (
+            self.now,
+            self.disturbances(t + 0.5 * dt),
+            self.disturbances(t + dt),
+        );
+        let k1 = self.rate(&d0, &s, cmd);
+        let s2 = [
+            s[0] + 0.5 * dt * k1[0],
+            s[1] + 0.5 * dt * k1[1],
+            s[2] + 0.5 * dt * k1[2],
+        ];
+        let k2 = self.rate(&d_half, &s2, cmd);
+        let s3 = [
+            s[0] + 0.5 * dt * k2[0],
+            s[1] + 0.5 * dt * k2[1],
+            s[2] + 0.5 * dt * k2[2],
+        ];
+        let k3 = self.rate(&d_half, &s3, cmd);
         let s4 = [s[0] + dt * k3[0], s[1] + dt * k3[1], s[2] + dt * k3[2]];
-        let k4 = self.rate(t + dt, &s4, cmd);
+        let k4 = self.rate(&d1, &s4, cmd);
         for i in 0..3 {
             self.state[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
         self.t = t + dt;
+        self.now = d1;
         self.last = cmd;
         if !(self.state.iter().all(|v| v.is_finite())) {
-            return Err(PlantError::Diverged { t: self.t, reason: format!("non-finite pose {:?}", self.state) });
+            return Err(PlantError::Diverged {
+                t: self.t,
+                reason: format!("non-finite pose {:?}", self.state),
+            });
         }
         Ok(())
     }
@@ -148,6 +192,13 @@ mod tests {
         assert!((m.vx - (0.8 * th.cos() - lat * th.sin())).abs() < 1e-12);
         assert!((m.vy - (0.8 * th.sin() + lat * th.cos())).abs() < 1e-12);
         assert!((m.yaw_rate - 0.4).abs() < 1e-12);
-        assert_eq!(p.truth(), Truth { eta_v: 0.2, eta_w: 0.1, mu: -0.4 });
+        assert_eq!(
+            p.truth(),
+            Truth {
+                eta_v: 0.2,
+                eta_w: 0.1,
+                mu: -0.4
+            }
+        );
     }
 }

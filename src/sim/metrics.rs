@@ -195,7 +195,13 @@ impl Cols<'_> {
     }
 }
 
-fn error_stats(t: &[f64], e: &[f64], target: &dyn Fn(usize) -> f64, tol: f64, tail_start: f64) -> ErrorStats {
+fn error_stats(
+    t: &[f64],
+    e: &[f64],
+    target: &dyn Fn(usize) -> f64,
+    tol: f64,
+    tail_start: f64,
+) -> ErrorStats {
     let n = e.len();
     let dt = if n > 1 { t[1] - t[0] } else { 0.0 };
     let (mut sq, mut iae, mut itae, mut max_abs) = (0.0, 0.0, 0.0, 0.0f64);
@@ -221,17 +227,29 @@ fn error_stats(t: &[f64], e: &[f64], target: &dyn Fn(usize) -> f64, tol: f64, ta
         Some(i) if i + 1 < n => Some(t[i + 1]),
         Some(_) => None,
     };
-    let target_mean = if n > 0 { (0..n).map(target).sum::<f64>() / n as f64 } else { f64::NAN };
+    let target_mean = if n > 0 {
+        (0..n).map(target).sum::<f64>() / n as f64
+    } else {
+        f64::NAN
+    };
     ErrorStats {
         target: target_mean,
-        rms: if n > 0 { (sq / n as f64).sqrt() } else { f64::NAN },
+        rms: if n > 0 {
+            (sq / n as f64).sqrt()
+        } else {
+            f64::NAN
+        },
         iae,
         itae,
         max_abs,
         tolerance: tol,
         settling_time,
         tail_start,
-        tail_mean: if tail_n > 0 { tail_sum / tail_n as f64 } else { f64::NAN },
+        tail_mean: if tail_n > 0 {
+            tail_sum / tail_n as f64
+        } else {
+            f64::NAN
+        },
         tail_max_abs: tail_max,
     }
 }
@@ -245,16 +263,36 @@ fn rms_max_after(t: &[f64], e: &[f64], after: f64) -> (f64, f64) {
             m = m.max(ei.abs());
         }
     }
-    (if n > 0 { (sq / n as f64).sqrt() } else { f64::NAN }, m)
+    (
+        if n > 0 {
+            (sq / n as f64).sqrt()
+        } else {
+            f64::NAN
+        },
+        m,
+    )
 }
 
-fn estimate_stats(t: &[f64], est: &[f64], truth: &[f64], bound: Option<f64>, t02: f64) -> EstimateStats {
+fn estimate_stats(
+    t: &[f64],
+    est: &[f64],
+    truth: &[f64],
+    bound: Option<f64>,
+    t02: f64,
+) -> EstimateStats {
     let e: Vec<f64> = est.iter().zip(truth).map(|(a, b)| a - b).collect();
     let after = bound.unwrap_or(1.0);
     let (rms, max_abs) = rms_max_after(t, &e, after);
     let (rms_all, _) = rms_max_after(t, &e, f64::NEG_INFINITY);
     let (rms_after_t02, _) = rms_max_after(t, &e, t02);
-    EstimateStats { bound, after, rms, max_abs, rms_all, rms_after_t02 }
+    EstimateStats {
+        bound,
+        after,
+        rms,
+        max_abs,
+        rms_all,
+        rms_after_t02,
+    }
 }
 
 fn assumption(t: &[f64], x: &[f64], eps0: f64, eps1: f64) -> AssumptionCheck {
@@ -268,7 +306,13 @@ fn assumption(t: &[f64], x: &[f64], eps0: f64, eps1: f64) -> AssumptionCheck {
     }
     // a 0.1 % margin absorbs the finite-difference error of a smooth signal at its peak
     let holds = max_abs <= eps0 * 1.001 + 1e-12 && max_rate <= eps1 * 1.001 + 1e-9;
-    AssumptionCheck { max_abs, eps0, max_abs_rate: max_rate, eps1, holds }
+    AssumptionCheck {
+        max_abs,
+        eps0,
+        max_abs_rate: max_rate,
+        eps1,
+        holds,
+    }
 }
 
 fn total_variation(x: &[f64]) -> f64 {
@@ -284,14 +328,22 @@ fn worst_after(t: &[f64], e: &[f64], target: &dyn Fn(usize) -> f64, from: f64) -
         if *ti >= from {
             seen = true;
             let a = (v - target(i)).abs();
-            worst = if a.is_nan() { f64::INFINITY } else { worst.max(a) };
+            worst = if a.is_nan() {
+                f64::INFINITY
+            } else {
+                worst.max(a)
+            };
         }
     }
     if seen { worst } else { f64::INFINITY }
 }
 
 fn tail_mean(t: &[f64], x: &[f64], from: f64) -> f64 {
-    let (s, n) = t.iter().zip(x).filter(|(ti, _)| **ti >= from).fold((0.0, 0usize), |(s, n), (_, v)| (s + v, n + 1));
+    let (s, n) = t
+        .iter()
+        .zip(x)
+        .filter(|(ti, _)| **ti >= from)
+        .fold((0.0, 0usize), |(s, n), (_, v)| (s + v, n + 1));
     if n > 0 { s / n as f64 } else { f64::NAN }
 }
 
@@ -324,15 +376,29 @@ pub fn summarize(world: &World, run: &RunOutput) -> Summary {
     };
     let (x_target, theta_target): (&dyn Fn(usize) -> f64, &dyn Fn(usize) -> f64) =
         match (&world.controller, circle) {
-            (ControllerSpec::Paper { redesign: false, .. }, Some(_)) => (&x_offset, &zero),
+            (
+                ControllerSpec::Paper {
+                    redesign: false, ..
+                },
+                Some(_),
+            ) => (&x_offset, &zero),
             (ControllerSpec::Point { .. }, Some(_)) => (&zero, &crab),
             _ => (&zero, &zero),
         };
     let offset = match (&world.controller, circle) {
-        (ControllerSpec::Paper { redesign: false, .. }, Some((_, w_d))) => {
+        (
+            ControllerSpec::Paper {
+                redesign: false, ..
+            },
+            Some((_, w_d)),
+        ) => {
             let predicted = -(mu_bar / w_d + d);
             let measured = tail_mean(&t, &x_e, tail);
-            Some(SteadyOffset { predicted, measured, difference: measured - predicted })
+            Some(SteadyOffset {
+                predicted,
+                measured,
+                difference: measured - predicted,
+            })
         }
         _ => None,
     };
@@ -349,7 +415,13 @@ pub fn summarize(world: &World, run: &RunOutput) -> Summary {
         mu: estimate_stats(&t, &c.get("mu_hat"), &mu, b.t02, t02),
     };
     let (v, w) = (c.get("v"), c.get("w"));
-    let rms = |x: &[f64]| if x.is_empty() { f64::NAN } else { (x.iter().map(|a| a * a).sum::<f64>() / x.len() as f64).sqrt() };
+    let rms = |x: &[f64]| {
+        if x.is_empty() {
+            f64::NAN
+        } else {
+            (x.iter().map(|a| a * a).sum::<f64>() / x.len() as f64).sqrt()
+        }
+    };
     let maxa = |x: &[f64]| x.iter().fold(0.0f64, |m, a| m.max(a.abs()));
     let control = ControlStats {
         rms_v: rms(&v),
@@ -360,7 +432,15 @@ pub fn summarize(world: &World, run: &RunOutput) -> Summary {
         tv_w: total_variation(&w),
     };
     let assumption1 = match &world.observer {
-        ObserverSpec::PredefinedTime { eps01, eps11, eps02, eps12, eps03, eps13, .. } => Some(AssumptionSet {
+        ObserverSpec::PredefinedTime {
+            eps01,
+            eps11,
+            eps02,
+            eps12,
+            eps03,
+            eps13,
+            ..
+        } => Some(AssumptionSet {
             eta_v: assumption(&t, &eta_v, *eps01, *eps11),
             eta_w: assumption(&t, &eta_w, *eps02, *eps12),
             mu: assumption(&t, &mu, *eps03, *eps13),
@@ -369,27 +449,92 @@ pub fn summarize(world: &World, run: &RunOutput) -> Summary {
     };
 
     let mut checks = Vec::new();
-    let mut check = |name: &str, from: Option<f64>, tol: f64, e: &[f64], target: &dyn Fn(usize) -> f64| {
-        if let Some(from) = from {
-            let worst = worst_after(&t, e, target, from);
-            checks.push(Check { name: name.to_string(), from, tolerance: tol, worst, pass: worst <= tol });
-        }
-    };
-    let est_err = |a: &str, b: &[f64]| -> Vec<f64> { c.get(a).iter().zip(b).map(|(x, y)| x - y).collect() };
-    check("eta_w estimate within tol_estimate after T01", b.t01, m.tol_estimate, &est_err("eta_w_hat", &eta_w), &zero);
-    check("mu estimate within tol_estimate after T02", b.t02, m.tol_estimate, &est_err("mu_hat", &mu), &zero);
-    check("eta_v estimate within tol_estimate after T02", b.t02, m.tol_estimate, &est_err("eta_v_hat", &eta_v), &zero);
-    let redesign = matches!(world.controller, ControllerSpec::Paper { redesign: true, .. });
+    let mut check =
+        |name: &str, from: Option<f64>, tol: f64, e: &[f64], target: &dyn Fn(usize) -> f64| {
+            if let Some(from) = from {
+                let worst = worst_after(&t, e, target, from);
+                checks.push(Check {
+                    name: name.to_string(),
+                    from,
+                    tolerance: tol,
+                    worst,
+                    pass: worst <= tol,
+                });
+            }
+        };
+    let est_err =
+        |a: &str, b: &[f64]| -> Vec<f64> { c.get(a).iter().zip(b).map(|(x, y)| x - y).collect() };
+    check(
+        "eta_w estimate within tol_estimate after T01",
+        b.t01,
+        m.tol_estimate,
+        &est_err("eta_w_hat", &eta_w),
+        &zero,
+    );
+    check(
+        "mu estimate within tol_estimate after T02",
+        b.t02,
+        m.tol_estimate,
+        &est_err("mu_hat", &mu),
+        &zero,
+    );
+    check(
+        "eta_v estimate within tol_estimate after T02",
+        b.t02,
+        m.tol_estimate,
+        &est_err("eta_v_hat", &eta_v),
+        &zero,
+    );
+    let redesign = matches!(
+        world.controller,
+        ControllerSpec::Paper { redesign: true, .. }
+    );
     match &world.controller {
         ControllerSpec::Paper { .. } if !redesign => {
-            check("theta_e within tol_theta_e after T03", b.t03, m.tol_theta_e, &th_e, &zero);
-            check("y_e within tol_y_e after T05", b.t05, m.tol_y_e, &y_e, &zero);
-            check("x_e within tol_x_e of -(mu(t)/w_d + d) after T05", b.t05, m.tol_x_e, &x_e, x_target);
+            check(
+                "theta_e within tol_theta_e after T03",
+                b.t03,
+                m.tol_theta_e,
+                &th_e,
+                &zero,
+            );
+            check(
+                "y_e within tol_y_e after T05",
+                b.t05,
+                m.tol_y_e,
+                &y_e,
+                &zero,
+            );
+            check(
+                "x_e within tol_x_e of -(mu(t)/w_d + d) after T05",
+                b.t05,
+                m.tol_x_e,
+                &x_e,
+                x_target,
+            );
         }
         ControllerSpec::Point { .. } => {
-            check("x_e within tol_x_e after T05", b.t05, m.tol_x_e, &x_e, &zero);
-            check("y_e within tol_y_e after T05", b.t05, m.tol_y_e, &y_e, &zero);
-            check("theta_e within tol_theta_e of the crab angle after T05", b.t05, m.tol_theta_e, &th_e, theta_target);
+            check(
+                "x_e within tol_x_e after T05",
+                b.t05,
+                m.tol_x_e,
+                &x_e,
+                &zero,
+            );
+            check(
+                "y_e within tol_y_e after T05",
+                b.t05,
+                m.tol_y_e,
+                &y_e,
+                &zero,
+            );
+            check(
+                "theta_e within tol_theta_e of the crab angle after T05",
+                b.t05,
+                m.tol_theta_e,
+                &th_e,
+                theta_target,
+            );
         }
         _ => {}
     }

@@ -6,5 +6,5 @@ pub mod runner;
 pub mod trace;
 
 pub use metrics::{Summary, summarize};
-pub use runner::{RunOutput, SimError, Simulation, Stop, errors_and_rates, run_world};
+pub use runner::{RunOutput, SimError, Simulation, Stop, Tick, errors_and_rates, run_world};
 pub use trace::{STANDARD_COLUMNS, Trace};

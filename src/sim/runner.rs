@@ -60,7 +60,11 @@ pub fn errors_and_rates(m: &Measurement, r: &ReferenceSample) -> (Errors, Errors
     let (x, y, theta) = tracking_errors(m.x, m.y, m.theta, r);
     let (vx_d, vy_d) = r.velocity();
     let (bx, by) = to_body(m.theta, vx_d - m.vx, vy_d - m.vy);
-    let rates = Errors { x: m.yaw_rate * y + bx, y: -m.yaw_rate * x + by, theta: r.w - m.yaw_rate };
+    let rates = Errors {
+        x: m.yaw_rate * y + bx,
+        y: -m.yaw_rate * x + by,
+        theta: r.w - m.yaw_rate,
+    };
     (Errors { x, y, theta }, rates)
 }
 
@@ -75,9 +79,28 @@ pub struct Simulation {
     /// The reference.
     pub reference: Reference,
     dt: f64,
+    h: f64,
+    d: f64,
     control_every: usize,
     record_every: usize,
     steps: usize,
+    k: usize,
+    applied: Command,
+    out: ControlOutput,
+    estimate: Estimate,
+    state: StepState,
+    row: Vec<f64>,
+}
+
+/// What one [`Simulation::tick`] did.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Tick {
+    /// Ran the stages of step `k`; more steps follow.
+    Running,
+    /// Recorded the final instant; nothing is left to do.
+    Done,
+    /// Stopped early; the reason is kept in [`RunOutput::stopped`].
+    Stopped(Stop),
 }
 
 impl Simulation {
@@ -86,110 +109,174 @@ impl Simulation {
         let reference = world.build_reference();
         let controller = world.build_controller();
         controller.check_reference(&reference, world.duration, world.dt)?;
+        let plant = world.build_plant()?;
+        let d = plant.d();
         Ok(Self {
-            plant: world.build_plant()?,
+            plant,
             observer: world.build_observer(),
             controller,
             reference,
             dt: world.dt,
+            h: world.control_period(),
+            d,
             control_every: world.control_every as usize,
             record_every: world.record_every as usize,
             steps: world.steps(),
+            k: 0,
+            applied: Command::default(),
+            out: ControlOutput::default(),
+            estimate: Estimate::default(),
+            state: StepState::default(),
+            row: Vec::with_capacity(64),
         })
     }
 
     /// Column names of the trace this loop writes.
     pub fn columns(&self) -> Vec<String> {
         let mut c: Vec<String> = STANDARD_COLUMNS.iter().map(|s| s.to_string()).collect();
-        c.extend(self.controller.term_names().iter().map(|n| format!("ctl_{n}")));
+        c.extend(
+            self.controller
+                .term_names()
+                .iter()
+                .map(|n| format!("ctl_{n}")),
+        );
         c.extend(self.plant.extra_columns().iter().map(|s| s.to_string()));
         c
+    }
+
+    /// Plant steps of the horizon.
+    pub fn steps(&self) -> usize {
+        self.steps
     }
 
     /// Runs to the end (or to a stop) and returns the trace.
     pub fn run(mut self) -> RunOutput {
         let mut trace = Trace::new(self.columns(), self.steps / self.record_every + 2);
-        let mut stopped = None;
-        let mut row = Vec::with_capacity(trace.columns().len());
-        let mut sink = |r: &[f64]| trace.push_row(r);
-        let steps = self.run_with(&mut row, &mut sink, &mut stopped);
-        RunOutput { trace, stopped, steps }
+        let stopped = loop {
+            match self.tick(Some(&mut |r: &[f64]| trace.push_row(r))) {
+                Tick::Running => {}
+                Tick::Done => break None,
+                Tick::Stopped(s) => break Some(s),
+            }
+        };
+        RunOutput {
+            trace,
+            stopped,
+            steps: self.k,
+        }
     }
 
     /// Runs without recording anything (benchmarks, sweeps that need only the end).
     pub fn run_silent(mut self) -> (usize, Option<Stop>) {
-        let mut stopped = None;
-        let mut row = Vec::with_capacity(64);
-        self.record_every = usize::MAX; // only the row at t = 0, discarded
-        let steps = self.run_with(&mut row, &mut |_| {}, &mut stopped);
-        (steps, stopped)
+        let stopped = loop {
+            match self.tick(None) {
+                Tick::Running => {}
+                Tick::Done => break None,
+                Tick::Stopped(s) => break Some(s),
+            }
+        };
+        (self.k, stopped)
     }
 
-    fn run_with(&mut self, row: &mut Vec<f64>, sink: &mut dyn FnMut(&[f64]), stopped: &mut Option<Stop>) -> usize {
-        let h = self.dt * self.control_every as f64;
-        let d = self.plant.d();
-        let mut applied = Command::default();
-        let mut out = ControlOutput::default();
-        let mut estimate = Estimate::default();
-        let mut state = StepState::default();
-        for k in 0..=self.steps {
-            let t = k as f64 * self.dt;
-            if k % self.control_every == 0 {
-                // sense
-                let m = self.plant.measure();
-                // reference
-                let r = self.reference.sample(t);
-                let (errors, rates) = errors_and_rates(&m, &r);
-                // estimate
-                estimate = self.observer.update(&ObserverInput {
-                    t,
-                    h,
-                    errors,
-                    rates,
-                    reference: &r,
-                    applied,
-                    d,
-                    truth: self.plant.truth(),
-                });
-                // control
-                out = self.controller.control(&ControlInput {
-                    t,
-                    h,
-                    errors,
-                    pose: [m.x, m.y, m.theta],
-                    reference: &r,
-                    estimate,
-                    d,
-                });
-                // actuate
-                applied = out.command;
-                state = StepState { m, r, errors };
-                if let Some(reason) = diverged(&applied, &errors) {
-                    *stopped = Some(Stop { t, reason });
-                    record(row, sink, t, &state, &out, &estimate, self.plant.as_ref());
-                    return k;
+    /// Runs the stages of one plant step (see the module docs); `sink`, if
+    /// given, receives the trace rows of this step.
+    pub fn tick(&mut self, mut sink: Option<&mut dyn FnMut(&[f64])>) -> Tick {
+        let k = self.k;
+        let t = k as f64 * self.dt;
+        let recording = sink.is_some() && k % self.record_every == 0;
+        if k % self.control_every == 0 {
+            // sense
+            let m = self.plant.measure();
+            // reference
+            let r = self.reference.sample(t);
+            let (errors, rates) = errors_and_rates(&m, &r);
+            // estimate
+            self.estimate = self.observer.update(&ObserverInput {
+                t,
+                h: self.h,
+                errors,
+                rates,
+                reference: &r,
+                applied: self.applied,
+                d: self.d,
+                truth: self.plant.truth(),
+            });
+            // control
+            self.out = self.controller.control(&ControlInput {
+                t,
+                h: self.h,
+                errors,
+                pose: [m.x, m.y, m.theta],
+                reference: &r,
+                estimate: self.estimate,
+                d: self.d,
+            });
+            // actuate
+            self.applied = self.out.command;
+            self.state = StepState { m, r, errors };
+            if let Some(reason) = diverged(&self.applied, &errors) {
+                if let Some(sink) = sink.as_mut() {
+                    self.record(t, *sink);
                 }
-            } else if k % self.record_every == 0 {
-                // the pose moves between control instants; refresh what is recorded
-                let m = self.plant.measure();
-                let r = self.reference.sample(t);
-                let (errors, _) = errors_and_rates(&m, &r);
-                state = StepState { m, r, errors };
+                return Tick::Stopped(Stop { t, reason });
             }
-            // record
-            if k % self.record_every == 0 {
-                record(row, sink, t, &state, &out, &estimate, self.plant.as_ref());
-            }
-            if k == self.steps {
-                return k;
-            }
-            // step
-            if let Err(e) = self.plant.step(applied, self.dt) {
-                *stopped = Some(Stop { t: (k + 1) as f64 * self.dt, reason: e.to_string() });
-                return k + 1;
+        } else if recording {
+            // the pose moves between control instants; refresh what is recorded
+            let m = self.plant.measure();
+            let r = self.reference.sample(t);
+            let (errors, _) = errors_and_rates(&m, &r);
+            self.state = StepState { m, r, errors };
+        }
+        // record
+        if recording {
+            if let Some(sink) = sink.as_mut() {
+                self.record(t, *sink);
             }
         }
-        self.steps
+        if k >= self.steps {
+            return Tick::Done;
+        }
+        // step
+        if let Err(e) = self.plant.step(self.applied, self.dt) {
+            self.k = k + 1;
+            return Tick::Stopped(Stop {
+                t: (k + 1) as f64 * self.dt,
+                reason: e.to_string(),
+            });
+        }
+        self.k = k + 1;
+        Tick::Running
+    }
+
+    #[inline]
+    fn record(&mut self, t: f64, sink: &mut dyn FnMut(&[f64])) {
+        let (s, out, est) = (&self.state, &self.out, &self.estimate);
+        let truth = self.plant.truth();
+        let row = &mut self.row;
+        row.clear();
+        row.extend_from_slice(&[
+            t,
+            s.m.x,
+            s.m.y,
+            wrap_angle(s.m.theta),
+            s.r.x,
+            s.r.y,
+            wrap_angle(s.r.theta),
+            s.errors.x,
+            s.errors.y,
+            s.errors.theta,
+            out.command.v,
+            out.command.w,
+            truth.eta_v,
+            truth.eta_w,
+            truth.mu,
+            est.eta_v,
+            est.eta_w,
+            est.mu,
+        ]);
+        row.extend_from_slice(&out.terms);
+        self.plant.record_extra(row);
+        sink(row);
     }
 }
 
@@ -201,7 +288,12 @@ pub const MAX_ERROR: f64 = 1e5;
 /// The loop's divergence guard: a non-finite or runaway command or error.
 fn diverged(c: &Command, e: &Errors) -> Option<String> {
     let ok = |v: f64, lim: f64| v.is_finite() && v.abs() <= lim;
-    if ok(c.v, MAX_COMMAND) && ok(c.w, MAX_COMMAND) && ok(e.x, MAX_ERROR) && ok(e.y, MAX_ERROR) && e.theta.is_finite() {
+    if ok(c.v, MAX_COMMAND)
+        && ok(c.w, MAX_COMMAND)
+        && ok(e.x, MAX_ERROR)
+        && ok(e.y, MAX_ERROR)
+        && e.theta.is_finite()
+    {
         return None;
     }
     Some(format!(
@@ -215,43 +307,6 @@ struct StepState {
     m: Measurement,
     r: ReferenceSample,
     errors: Errors,
-}
-
-#[inline]
-fn record(
-    row: &mut Vec<f64>,
-    sink: &mut dyn FnMut(&[f64]),
-    t: f64,
-    s: &StepState,
-    out: &ControlOutput,
-    est: &Estimate,
-    plant: &dyn Plant,
-) {
-    let truth = plant.truth();
-    row.clear();
-    row.extend_from_slice(&[
-        t,
-        s.m.x,
-        s.m.y,
-        wrap_angle(s.m.theta),
-        s.r.x,
-        s.r.y,
-        wrap_angle(s.r.theta),
-        s.errors.x,
-        s.errors.y,
-        s.errors.theta,
-        out.command.v,
-        out.command.w,
-        truth.eta_v,
-        truth.eta_w,
-        truth.mu,
-        est.eta_v,
-        est.eta_w,
-        est.mu,
-    ]);
-    row.extend_from_slice(&out.terms);
-    plant.record_extra(row);
-    sink(row);
 }
 
 /// Runs a world to the end: build, run, return the trace.

@@ -2,8 +2,24 @@
 
 /// The first columns of every trace, in this order (the CSV header starts so).
 pub const STANDARD_COLUMNS: [&str; 18] = [
-    "t", "x", "y", "theta", "x_d", "y_d", "theta_d", "x_e", "y_e", "theta_e", "v", "w", "eta_v", "eta_w", "mu",
-    "eta_v_hat", "eta_w_hat", "mu_hat",
+    "t",
+    "x",
+    "y",
+    "theta",
+    "x_d",
+    "y_d",
+    "theta_d",
+    "x_e",
+    "y_e",
+    "theta_e",
+    "v",
+    "w",
+    "eta_v",
+    "eta_w",
+    "mu",
+    "eta_v_hat",
+    "eta_w_hat",
+    "mu_hat",
 ];
 
 /// A table of `f64`, row-major, with named columns.
@@ -32,7 +48,11 @@ impl Trace {
 
     /// Number of rows.
     pub fn len(&self) -> usize {
-        if self.columns.is_empty() { 0 } else { self.data.len() / self.columns.len() }
+        if self.columns.is_empty() {
+            0
+        } else {
+            self.data.len() / self.columns.len()
+        }
     }
 
     /// Whether no row was recorded.

@@ -5,8 +5,14 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ("paper-fig7", include_str!("../../worlds/paper-fig7.json")),
     ("paper-fig9", include_str!("../../worlds/paper-fig9.json")),
     ("paper-fig10", include_str!("../../worlds/paper-fig10.json")),
-    ("point-circle", include_str!("../../worlds/point-circle.json")),
-    ("kanayama-circle", include_str!("../../worlds/kanayama-circle.json")),
+    (
+        "point-circle",
+        include_str!("../../worlds/point-circle.json"),
+    ),
+    (
+        "kanayama-circle",
+        include_str!("../../worlds/kanayama-circle.json"),
+    ),
     ("leso-circle", include_str!("../../worlds/leso-circle.json")),
     ("clockwise", include_str!("../../worlds/clockwise.json")),
 ];

@@ -38,16 +38,33 @@ pub enum WorldError {
 
 impl WorldError {
     /// An out-of-range error.
-    pub fn invalid(path: impl Into<String>, value: impl std::fmt::Display, allowed: impl Into<String>) -> Self {
-        WorldError::Invalid { origin: String::new(), path: path.into(), value: value.to_string(), allowed: allowed.into() }
+    pub fn invalid(
+        path: impl Into<String>,
+        value: impl std::fmt::Display,
+        allowed: impl Into<String>,
+    ) -> Self {
+        WorldError::Invalid {
+            origin: String::new(),
+            path: path.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
     }
 
     /// Sets the origin of an error raised before it was known.
     pub fn with_origin(self, o: &str) -> Self {
         match self {
-            WorldError::Invalid { path, value, allowed, .. } => {
-                WorldError::Invalid { origin: o.to_string(), path, value, allowed }
-            }
+            WorldError::Invalid {
+                path,
+                value,
+                allowed,
+                ..
+            } => WorldError::Invalid {
+                origin: o.to_string(),
+                path,
+                value,
+                allowed,
+            },
             other => other,
         }
     }

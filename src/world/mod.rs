@@ -19,7 +19,9 @@ pub fn parse_world(text: &str, origin: &str) -> Result<World, WorldError> {
     let unnamed = raw.name.is_none();
     let mut world = validate(raw).map_err(|e| e.with_origin(origin))?;
     if unnamed {
-        let stem = std::path::Path::new(origin).file_stem().and_then(|s| s.to_str());
+        let stem = std::path::Path::new(origin)
+            .file_stem()
+            .and_then(|s| s.to_str());
         world.name = stem.unwrap_or("world").to_string();
     }
     Ok(world)
@@ -28,7 +30,10 @@ pub fn parse_world(text: &str, origin: &str) -> Result<World, WorldError> {
 /// Reads, parses and validates a world file.
 pub fn load_world(path: &std::path::Path) -> Result<World, WorldError> {
     let origin = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| WorldError::Io { origin: origin.clone(), message: e.to_string() })?;
+    let text = std::fs::read_to_string(path).map_err(|e| WorldError::Io {
+        origin: origin.clone(),
+        message: e.to_string(),
+    })?;
     parse_world(&text, &origin)
 }
 

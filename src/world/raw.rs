@@ -12,7 +12,11 @@ pub fn parse(text: &str, origin: &str) -> Result<RawWorld, WorldError> {
     let de = &mut serde_json::Deserializer::from_str(text);
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
-        WorldError::Parse { origin: origin.to_string(), path, message: e.into_inner().to_string() }
+        WorldError::Parse {
+            origin: origin.to_string(),
+            path,
+            message: e.into_inner().to_string(),
+        }
     })
 }
 

@@ -231,10 +231,18 @@ impl World {
     /// The reference, integrated where it is a profile.
     pub fn build_reference(&self) -> Reference {
         match &self.reference {
-            ReferenceSpec::Circle { v_d, w_d, start } => Reference::Circle { v_d: *v_d, w_d: *w_d, start: *start },
-            ReferenceSpec::Profile { v_d, w_d, start } => {
-                Reference::Profile(Profile::new(v_d.clone(), w_d.clone(), *start, self.dt, self.duration))
-            }
+            ReferenceSpec::Circle { v_d, w_d, start } => Reference::Circle {
+                v_d: *v_d,
+                w_d: *w_d,
+                start: *start,
+            },
+            ReferenceSpec::Profile { v_d, w_d, start } => Reference::Profile(Profile::new(
+                v_d.clone(),
+                w_d.clone(),
+                *start,
+                self.dt,
+                self.duration,
+            )),
         }
     }
 
@@ -290,24 +298,41 @@ impl World {
     /// The controller.
     pub fn build_controller(&self) -> Box<dyn Controller> {
         match &self.controller {
-            ControllerSpec::Paper { k01, k02, p, t_c03, t_c04, t_c05, w_min, mu_hat_dot, redesign, discretization } => {
-                Box::new(PaperController {
-                    phi03: PredefinedTime::new(*k01, *k02, *p, *t_c03),
-                    phi04: PredefinedTime::new(*k01, *k02, *p, *t_c04),
-                    phi05: PredefinedTime::new(*k01, *k02, *p, *t_c05),
-                    w_min: *w_min,
-                    use_mu_hat_dot: *mu_hat_dot,
-                    redesign: *redesign,
-                    discretization: *discretization,
-                })
-            }
-            ControllerSpec::Point { k01, k02, p, t_c, discretization } => Box::new(PointTracking {
+            ControllerSpec::Paper {
+                k01,
+                k02,
+                p,
+                t_c03,
+                t_c04,
+                t_c05,
+                w_min,
+                mu_hat_dot,
+                redesign,
+                discretization,
+            } => Box::new(PaperController {
+                phi03: PredefinedTime::new(*k01, *k02, *p, *t_c03),
+                phi04: PredefinedTime::new(*k01, *k02, *p, *t_c04),
+                phi05: PredefinedTime::new(*k01, *k02, *p, *t_c05),
+                w_min: *w_min,
+                use_mu_hat_dot: *mu_hat_dot,
+                redesign: *redesign,
+                discretization: *discretization,
+            }),
+            ControllerSpec::Point {
+                k01,
+                k02,
+                p,
+                t_c,
+                discretization,
+            } => Box::new(PointTracking {
                 phi: PredefinedTime::new(*k01, *k02, *p, *t_c),
                 discretization: *discretization,
             }),
-            ControllerSpec::Kanayama { k_x, k_y, k_theta } => {
-                Box::new(Kanayama { k_x: *k_x, k_y: *k_y, k_theta: *k_theta })
-            }
+            ControllerSpec::Kanayama { k_x, k_y, k_theta } => Box::new(Kanayama {
+                k_x: *k_x,
+                k_y: *k_y,
+                k_theta: *k_theta,
+            }),
         }
     }
 
@@ -322,7 +347,9 @@ impl World {
 pub fn bounds(observer: &ObserverSpec, controller: &ControllerSpec, tol: f64) -> Bounds {
     let mut b = Bounds::default();
     let t02 = match observer {
-        ObserverSpec::PredefinedTime { k03, t_c01, t_c02, .. } => {
+        ObserverSpec::PredefinedTime {
+            k03, t_c01, t_c02, ..
+        } => {
             let eps = (k03 * k03 + 2.0 * tol).sqrt() - k03;
             let t_eps = (1.0 + 2.0 * k03 / eps).ln() / k03;
             b.epsilon = Some(eps);
@@ -340,7 +367,12 @@ pub fn bounds(observer: &ObserverSpec, controller: &ControllerSpec, tol: f64) ->
     };
     if let Some(t02) = t02 {
         match controller {
-            ControllerSpec::Paper { t_c03, t_c04, t_c05, .. } => {
+            ControllerSpec::Paper {
+                t_c03,
+                t_c04,
+                t_c05,
+                ..
+            } => {
                 b.t03 = Some(t02 + t_c03);
                 b.t04 = Some(t02 + t_c03 + t_c04);
                 b.t05 = Some(t02 + t_c03 + t_c04 + t_c05);

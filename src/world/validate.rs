@@ -10,31 +10,55 @@ use crate::signal::Signal;
 type R<T> = Result<T, WorldError>;
 
 fn finite(path: &str, v: f64) -> R<f64> {
-    if v.is_finite() { Ok(v) } else { Err(WorldError::invalid(path, v, "must be a finite number")) }
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(WorldError::invalid(path, v, "must be a finite number"))
+    }
 }
 
 fn positive(path: &str, v: f64) -> R<f64> {
-    if v.is_finite() && v > 0.0 { Ok(v) } else { Err(WorldError::invalid(path, v, "must be > 0")) }
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(WorldError::invalid(path, v, "must be > 0"))
+    }
 }
 
 fn non_negative(path: &str, v: f64) -> R<f64> {
-    if v.is_finite() && v >= 0.0 { Ok(v) } else { Err(WorldError::invalid(path, v, "must be ≥ 0")) }
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(WorldError::invalid(path, v, "must be ≥ 0"))
+    }
 }
 
 fn range(path: &str, v: f64, lo: f64, hi: f64, allowed: &str) -> R<f64> {
-    if v.is_finite() && v >= lo && v <= hi { Ok(v) } else { Err(WorldError::invalid(path, v, allowed)) }
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(v)
+    } else {
+        Err(WorldError::invalid(path, v, allowed))
+    }
 }
 
 fn power(path: &str, v: f64) -> R<f64> {
     if v.is_finite() && v > 1.0 && v <= 10.0 {
         Ok(v)
     } else {
-        Err(WorldError::invalid(path, v, "must be in (1, 10] (Lemma 2 needs p > 1)"))
+        Err(WorldError::invalid(
+            path,
+            v,
+            "must be in (1, 10] (Lemma 2 needs p > 1)",
+        ))
     }
 }
 
 fn join(base: &str, field: &str) -> String {
-    if base.is_empty() { field.to_string() } else { format!("{base}.{field}") }
+    if base.is_empty() {
+        field.to_string()
+    } else {
+        format!("{base}.{field}")
+    }
 }
 
 fn pose(path: &str, p: Option<RawPose>, default: [f64; 3]) -> R<[f64; 3]> {
@@ -60,29 +84,54 @@ fn discretization(d: Option<RawDiscretization>) -> Discretization {
 pub(crate) fn signal(path: &str, s: &RawSignal, seed: u64, slot: &mut u64) -> R<Signal> {
     *slot += 1;
     Ok(match s {
-        RawSignal::Constant { value } => Signal::Constant { value: finite(&join(path, "value"), *value)? },
-        RawSignal::Sine { amplitude, omega, phase, offset } => Signal::Sine {
+        RawSignal::Constant { value } => Signal::Constant {
+            value: finite(&join(path, "value"), *value)?,
+        },
+        RawSignal::Sine {
+            amplitude,
+            omega,
+            phase,
+            offset,
+        } => Signal::Sine {
             amplitude: non_negative(&join(path, "amplitude"), *amplitude)?,
             omega: non_negative(&join(path, "omega"), *omega)?,
             phase: finite(&join(path, "phase"), phase.unwrap_or(0.0))?,
             offset: finite(&join(path, "offset"), offset.unwrap_or(0.0))?,
         },
-        RawSignal::Cosine { amplitude, omega, phase, offset } => Signal::Cosine {
+        RawSignal::Cosine {
+            amplitude,
+            omega,
+            phase,
+            offset,
+        } => Signal::Cosine {
             amplitude: non_negative(&join(path, "amplitude"), *amplitude)?,
             omega: non_negative(&join(path, "omega"), *omega)?,
             phase: finite(&join(path, "phase"), phase.unwrap_or(0.0))?,
             offset: finite(&join(path, "offset"), offset.unwrap_or(0.0))?,
         },
-        RawSignal::Step { time, before, after } => Signal::Step {
+        RawSignal::Step {
+            time,
+            before,
+            after,
+        } => Signal::Step {
             time: non_negative(&join(path, "time"), *time)?,
             before: finite(&join(path, "before"), before.unwrap_or(0.0))?,
             after: finite(&join(path, "after"), *after)?,
         },
-        RawSignal::Ramp { start, end, from, to } => {
+        RawSignal::Ramp {
+            start,
+            end,
+            from,
+            to,
+        } => {
             let start = non_negative(&join(path, "start"), *start)?;
             let end = finite(&join(path, "end"), *end)?;
             if end <= start {
-                return Err(WorldError::invalid(join(path, "end"), end, format!("must be > start = {start}")));
+                return Err(WorldError::invalid(
+                    join(path, "end"),
+                    end,
+                    format!("must be > start = {start}"),
+                ));
             }
             Signal::Ramp {
                 start,
@@ -93,7 +142,11 @@ pub(crate) fn signal(path: &str, s: &RawSignal, seed: u64, slot: &mut u64) -> R<
         }
         RawSignal::Sum { terms } => {
             if terms.is_empty() {
-                return Err(WorldError::invalid(join(path, "terms"), "[]", "must hold at least one signal"));
+                return Err(WorldError::invalid(
+                    join(path, "terms"),
+                    "[]",
+                    "must hold at least one signal",
+                ));
             }
             let mut out = Vec::with_capacity(terms.len());
             for (i, t) in terms.iter().enumerate() {
@@ -101,7 +154,11 @@ pub(crate) fn signal(path: &str, s: &RawSignal, seed: u64, slot: &mut u64) -> R<
             }
             Signal::Sum { terms: out }
         }
-        RawSignal::Noise { amplitude, bandwidth, seed: own } => Signal::noise(
+        RawSignal::Noise {
+            amplitude,
+            bandwidth,
+            seed: own,
+        } => Signal::noise(
             non_negative(&join(path, "amplitude"), *amplitude)?,
             positive(&join(path, "bandwidth"), *bandwidth)?,
             own.unwrap_or_else(|| seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(*slot)),
@@ -112,8 +169,18 @@ pub(crate) fn signal(path: &str, s: &RawSignal, seed: u64, slot: &mut u64) -> R<
 /// The paper's Section 4 disturbances: `η_v = 0.4 cos 10t`, `η_w = 0.7 sin t`, `μ = 2`.
 pub fn paper_disturbances() -> (Signal, Signal, Signal) {
     (
-        Signal::Cosine { amplitude: 0.4, omega: 10.0, phase: 0.0, offset: 0.0 },
-        Signal::Sine { amplitude: 0.7, omega: 1.0, phase: 0.0, offset: 0.0 },
+        Signal::Cosine {
+            amplitude: 0.4,
+            omega: 10.0,
+            phase: 0.0,
+            offset: 0.0,
+        },
+        Signal::Sine {
+            amplitude: 0.7,
+            omega: 1.0,
+            phase: 0.0,
+            offset: 0.0,
+        },
         Signal::constant(2.0),
     )
 }
@@ -121,31 +188,71 @@ pub fn paper_disturbances() -> (Signal, Signal, Signal) {
 /// Validates a raw world and applies every default.
 pub fn validate(raw: RawWorld) -> R<World> {
     let seed = raw.seed.unwrap_or(0);
-    let duration = range("duration", raw.duration.unwrap_or(12.0), 1e-6, 1e6, "must be in (0, 1e6] s")?;
-    let dt = range("dt", raw.dt.unwrap_or(0.001), 1e-6, 0.1, "must be in [1e-6, 0.1] s")?;
+    let duration = range(
+        "duration",
+        raw.duration.unwrap_or(12.0),
+        1e-6,
+        1e6,
+        "must be in (0, 1e6] s",
+    )?;
+    let dt = range(
+        "dt",
+        raw.dt.unwrap_or(0.001),
+        1e-6,
+        0.1,
+        "must be in [1e-6, 0.1] s",
+    )?;
     let steps = duration / dt;
     if steps > 1e8 {
-        return Err(WorldError::invalid("duration", duration, format!("duration/dt must be ≤ 1e8 steps (dt = {dt})")));
+        return Err(WorldError::invalid(
+            "duration",
+            duration,
+            format!("duration/dt must be ≤ 1e8 steps (dt = {dt})"),
+        ));
     }
     let control_every = raw.control_every.unwrap_or(1);
     if control_every == 0 || control_every > 10_000 {
-        return Err(WorldError::invalid("control_every", control_every, "must be an integer in [1, 10000]"));
+        return Err(WorldError::invalid(
+            "control_every",
+            control_every,
+            "must be an integer in [1, 10000]",
+        ));
     }
     let record_every = raw.record_every.unwrap_or(1);
     if record_every == 0 {
-        return Err(WorldError::invalid("record_every", record_every, "must be an integer ≥ 1"));
+        return Err(WorldError::invalid(
+            "record_every",
+            record_every,
+            "must be an integer ≥ 1",
+        ));
     }
 
     let rr = raw.robot.unwrap_or_default();
-    let d = range("robot.d", rr.d.unwrap_or(0.1), 0.0, 10.0, "must be in [0, 10] m")?;
+    let d = range(
+        "robot.d",
+        rr.d.unwrap_or(0.1),
+        0.0,
+        10.0,
+        "must be in [0, 10] m",
+    )?;
     let start = pose("robot.start", rr.start, [1.0, -1.0, 0.5])?;
     let robot = Robot { d, start };
 
     let mut slot = 0u64;
     let reference = match raw.reference {
-        None => ReferenceSpec::Circle { v_d: 5.0, w_d: 1.0, start: [0.0; 3] },
+        None => ReferenceSpec::Circle {
+            v_d: 5.0,
+            w_d: 1.0,
+            start: [0.0; 3],
+        },
         Some(RawReference::Circle { v_d, w_d, start }) => {
-            let v_d = range("reference.v_d", v_d.unwrap_or(5.0), 1e-6, 100.0, "must be in (0, 100] m/s")?;
+            let v_d = range(
+                "reference.v_d",
+                v_d.unwrap_or(5.0),
+                1e-6,
+                100.0,
+                "must be in (0, 100] m/s",
+            )?;
             let w_d = finite("reference.w_d", w_d.unwrap_or(1.0))?;
             if w_d == 0.0 || w_d.abs() > 100.0 {
                 return Err(WorldError::invalid(
@@ -154,7 +261,11 @@ pub fn validate(raw: RawWorld) -> R<World> {
                     "must be non-zero with |w_d| ≤ 100 rad/s (a straight line is a \"profile\" reference with w_d = 0)",
                 ));
             }
-            ReferenceSpec::Circle { v_d, w_d, start: pose("reference.start", start, [0.0; 3])? }
+            ReferenceSpec::Circle {
+                v_d,
+                w_d,
+                start: pose("reference.start", start, [0.0; 3])?,
+            }
         }
         Some(RawReference::Profile { v_d, w_d, start }) => ReferenceSpec::Profile {
             v_d: signal("reference.v_d", &v_d, seed, &mut slot)?,
@@ -221,7 +332,10 @@ pub fn validate(raw: RawWorld) -> R<World> {
                 return Err(WorldError::invalid(
                     "observer.omega_o",
                     omega_o,
-                    format!("must be < 1/(control period) = {:.3} rad/s for a stable discrete ESO", 1.0 / h),
+                    format!(
+                        "must be < 1/(control period) = {:.3} rad/s for a stable discrete ESO",
+                        1.0 / h
+                    ),
                 ));
             }
             ObserverSpec::Eso { omega_o }
@@ -231,21 +345,36 @@ pub fn validate(raw: RawWorld) -> R<World> {
 
     let controller = match raw.controller {
         None => default_controller(),
-        Some(RawController::Paper { k01, k02, p, t_c03, t_c04, t_c05, w_min, mu_hat_dot, redesign, discretization: disc }) => {
-            ControllerSpec::Paper {
-                k01: positive("controller.k01", k01.unwrap_or(5.0))?,
-                k02: positive("controller.k02", k02.unwrap_or(2.0))?,
-                p: power("controller.p", p.unwrap_or(2.0))?,
-                t_c03: positive("controller.t_c03", t_c03.unwrap_or(1.0))?,
-                t_c04: positive("controller.t_c04", t_c04.unwrap_or(2.0))?,
-                t_c05: positive("controller.t_c05", t_c05.unwrap_or(3.0))?,
-                w_min: positive("controller.w_min", w_min.unwrap_or(0.05))?,
-                mu_hat_dot: mu_hat_dot.unwrap_or(true),
-                redesign: redesign.unwrap_or(false),
-                discretization: discretization(disc),
-            }
-        }
-        Some(RawController::Point { k01, k02, p, t_c, discretization: disc }) => {
+        Some(RawController::Paper {
+            k01,
+            k02,
+            p,
+            t_c03,
+            t_c04,
+            t_c05,
+            w_min,
+            mu_hat_dot,
+            redesign,
+            discretization: disc,
+        }) => ControllerSpec::Paper {
+            k01: positive("controller.k01", k01.unwrap_or(5.0))?,
+            k02: positive("controller.k02", k02.unwrap_or(2.0))?,
+            p: power("controller.p", p.unwrap_or(2.0))?,
+            t_c03: positive("controller.t_c03", t_c03.unwrap_or(1.0))?,
+            t_c04: positive("controller.t_c04", t_c04.unwrap_or(2.0))?,
+            t_c05: positive("controller.t_c05", t_c05.unwrap_or(3.0))?,
+            w_min: positive("controller.w_min", w_min.unwrap_or(0.05))?,
+            mu_hat_dot: mu_hat_dot.unwrap_or(true),
+            redesign: redesign.unwrap_or(false),
+            discretization: discretization(disc),
+        },
+        Some(RawController::Point {
+            k01,
+            k02,
+            p,
+            t_c,
+            discretization: disc,
+        }) => {
             if d <= 0.0 {
                 return Err(WorldError::invalid(
                     "robot.d",
@@ -274,7 +403,13 @@ pub fn validate(raw: RawWorld) -> R<World> {
     let tail_default = b.t05.filter(|t| *t < duration).unwrap_or(0.5 * duration);
     let tail_start = match rm.tail_start {
         None => tail_default,
-        Some(t) => range("metrics.tail_start", t, 0.0, duration, &format!("must be in [0, duration = {duration}] s"))?,
+        Some(t) => range(
+            "metrics.tail_start",
+            t,
+            0.0,
+            duration,
+            &format!("must be in [0, duration = {duration}] s"),
+        )?,
     };
     let metrics = Metrics {
         tol_x_e: positive("metrics.tol_x_e", rm.tol_x_e.unwrap_or(0.15))?,

@@ -6,7 +6,9 @@ use skidpad::world::{World, load_world, parse_world};
 
 /// Loads a world of `worlds/`.
 pub fn world(name: &str) -> World {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds").join(format!("{name}.json"));
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("worlds")
+        .join(format!("{name}.json"));
     load_world(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
@@ -24,13 +26,18 @@ pub fn run(world: &World) -> (RunOutput, Summary) {
 
 /// A trace column.
 pub fn col(trace: &Trace, name: &str) -> Vec<f64> {
-    trace.column(name).unwrap_or_else(|| panic!("no column {name}"))
+    trace
+        .column(name)
+        .unwrap_or_else(|| panic!("no column {name}"))
 }
 
 /// Largest `|f(i)|` over rows with `t ≥ from`.
 pub fn worst_from(trace: &Trace, from: f64, f: impl Fn(usize) -> f64) -> f64 {
     let t = col(trace, "t");
-    (0..t.len()).filter(|&i| t[i] >= from).map(|i| f(i).abs()).fold(0.0, f64::max)
+    (0..t.len())
+        .filter(|&i| t[i] >= from)
+        .map(|i| f(i).abs())
+        .fold(0.0, f64::max)
 }
 
 /// RMS of `f(i)` over rows with `t ≥ from`.
