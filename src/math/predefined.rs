@@ -43,6 +43,10 @@ pub struct PredefinedTime {
     pub p: f64,
     /// Predefined time `T_c > 0`, s.
     pub t_c: f64,
+    /// Boundary layer `φ ≥ 0` (unit of `z`): with `φ > 0` the sign term becomes
+    /// `sat(z/φ)` (Slotine's boundary layer), continuous and with a finite
+    /// slope. `0` (default) is the paper's exact `sign`.
+    pub layer: f64,
     /// `T_max / T_c`, cached.
     scale: f64,
 }
@@ -57,7 +61,24 @@ impl PredefinedTime {
             k02,
             p,
             t_c,
+            layer: 0.0,
             scale,
+        }
+    }
+
+    /// The same term with a boundary layer `φ` (see [`PredefinedTime::layer`]).
+    pub fn with_layer(mut self, layer: f64) -> Self {
+        self.layer = layer;
+        self
+    }
+
+    /// `sign(z)`, or `sat(z/φ)` inside a boundary layer.
+    #[inline]
+    fn switch(&self, z: f64) -> f64 {
+        if self.layer > 0.0 {
+            (z / self.layer).clamp(-1.0, 1.0)
+        } else {
+            sign(z)
         }
     }
 
@@ -69,11 +90,14 @@ impl PredefinedTime {
     /// `Φ_Tc(z)`.
     #[inline]
     pub fn phi(&self, z: f64) -> f64 {
-        self.scale * (self.k01 * sig(z, self.p) + self.k02 * sign(z))
+        self.scale * (self.k01 * sig(z, self.p) + self.k02 * self.switch(z))
     }
 
     /// `Φ'_Tc(z) = (T_max/T_c) k01 p |z|^(p−1)`: the slope of the power term
-    /// (the sign term's derivative is zero almost everywhere), MATH.md §7.
+    /// (the sign term's derivative is zero almost everywhere), MATH.md §7. With
+    /// a boundary layer this stays the power term's slope: adding the layer's
+    /// `(T_max/T_c) k02/φ` to eq. (33)'s `ẋ_e*` feeds `ŷ̇_e` forward with a gain
+    /// of `1/(φ w_d)` per second, which measured unstable on the rapier plant.
     #[inline]
     pub fn slope(&self, z: f64) -> f64 {
         let a = z.abs();
@@ -89,12 +113,16 @@ impl PredefinedTime {
     /// Always `|u| ≤ |z|` and `sign(u) ∈ {0, sign(z)}`.
     #[inline]
     pub fn implicit_step(&self, z: f64, h: f64) -> f64 {
-        implicit_reaching_step(
-            z,
-            h * self.scale * self.k01,
-            h * self.scale * self.k02,
-            self.p,
-        )
+        let (c1, c2) = (h * self.scale * self.k01, h * self.scale * self.k02);
+        if self.layer > 0.0 {
+            // Inside the layer the switch is linear: u (1 + c2/φ) + c1 sig(u)^p = z.
+            let k = 1.0 + c2 / self.layer;
+            let u = implicit_reaching_step(z / k, c1 / k, 0.0, self.p);
+            if u.abs() <= self.layer {
+                return u;
+            }
+        }
+        implicit_reaching_step(z, c1, c2, self.p)
     }
 
     /// The value of `Φ_Tc(z)` to apply over a step of `h` s.
@@ -270,6 +298,27 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn boundary_layer_is_continuous_and_solved_implicitly() {
+        let phi = PredefinedTime::new(5.0, 2.0, 2.0, 1.0).with_layer(0.05);
+        // continuous at 0 and at the layer's edge
+        assert_eq!(phi.phi(0.0), 0.0);
+        let (a, b) = (phi.phi(0.05 - 1e-12), phi.phi(0.05 + 1e-12));
+        assert!((a - b).abs() < 1e-9);
+        // inside the layer the switch is linear
+        assert!((phi.phi(0.01) - phi.scale() * (5.0 * 1e-4 + 2.0 * 0.2)).abs() < 1e-12);
+        for &z in &[1e-4, 0.02, 0.049, 0.06, 3.0, -0.03] {
+            let h = 1e-3;
+            let u = phi.implicit_step(z, h);
+            assert!((u + h * phi.phi(u) - z).abs() < 1e-12, "z = {z}");
+        }
+        // outside the layer the slope is Φ's derivative; inside, MATH.md §7's
+        // power-term slope (the layer's own slope is left out on purpose)
+        let fd = (phi.phi(0.2 + 1e-7) - phi.phi(0.2 - 1e-7)) / 2e-7;
+        assert!((phi.slope(0.2) - fd).abs() < 1e-5 * fd.abs());
+        assert!((phi.slope(0.01) - phi.scale() * 5.0 * 2.0 * 0.01).abs() < 1e-12);
     }
 
     #[test]

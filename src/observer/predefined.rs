@@ -115,6 +115,12 @@ pub struct PtObserver {
     pub mu: PtChannel,
     /// η_v channel on `x_e` (Lemma 5).
     pub eta_v: PtChannel,
+    /// Clip each reported estimate to its Assumption 1 bound `±ε0` (default
+    /// false). A project extension for physical plants: there `η_v = v − u` and
+    /// `η_w = w − θ̇` depend on the command itself, so compensating them closes
+    /// a loop that winds up whenever traction saturates; Assumption 1 says a
+    /// larger disturbance is outside the design anyway.
+    pub clamp_to_bounds: bool,
 }
 
 impl PtObserver {
@@ -129,6 +135,7 @@ impl PtObserver {
             eta_w: PtChannel::new(eta_w, how),
             mu: PtChannel::new(mu, how),
             eta_v: PtChannel::new(eta_v, how),
+            clamp_to_bounds: false,
         }
     }
 }
@@ -145,6 +152,16 @@ impl Observer for PtObserver {
         let (a_x, a_y, _) = channel_drifts(input, eta_w);
         let minus_mu = self.mu.update(e.y, r.y, a_y, h);
         let eta_v = self.eta_v.update(e.x, r.x, a_x, h);
+        let (eta_v, eta_w, minus_mu) = if self.clamp_to_bounds {
+            let clip = |x: f64, c: &PtChannel| x.clamp(-c.gains.eps0, c.gains.eps0);
+            (
+                clip(eta_v, &self.eta_v),
+                clip(eta_w, &self.eta_w),
+                clip(minus_mu, &self.mu),
+            )
+        } else {
+            (eta_v, eta_w, minus_mu)
+        };
         Estimate {
             eta_v,
             eta_w,

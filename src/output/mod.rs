@@ -223,6 +223,7 @@ pub fn summary_table(s: &Summary) -> String {
 fn plant_name(w: &crate::world::World) -> &'static str {
     match w.plant {
         crate::world::PlantSpec::Kinematic { .. } => "kinematic",
+        crate::world::PlantSpec::Rapier(_) => "rapier",
     }
 }
 

@@ -71,6 +71,12 @@ impl KinematicPlant {
         self.state = pose;
     }
 
+    /// Sets the command held before the first step (a flying start): the first
+    /// measurement's velocities follow from it.
+    pub fn set_rolling(&mut self, cmd: Command) {
+        self.last = cmd;
+    }
+
     /// Places the plant at time `t` (used by replays).
     pub fn set_time(&mut self, t: f64) {
         self.t = t;

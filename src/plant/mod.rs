@@ -72,6 +72,13 @@ pub trait Plant {
     fn measure(&self) -> Measurement;
     /// Ground-truth `η_v, η_w, μ` now.
     fn truth(&self) -> Truth;
+    /// The command the actuators can realise: `cmd` with the plant's own limits
+    /// applied (not its faults, which are disturbances to be observed). The
+    /// runner passes this to the plant and to the observers, so saturation is
+    /// not mistaken for slip. Default: `cmd` unchanged.
+    fn saturate(&self, cmd: Command) -> Command {
+        cmd
+    }
     /// Advances by `dt` s holding `cmd`.
     fn step(&mut self, cmd: Command, dt: f64) -> Result<(), PlantError>;
     /// Names of the plant's own trace columns (after the standard ones).

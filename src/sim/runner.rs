@@ -5,7 +5,8 @@
 //! 3. **estimate** — update the observer with the errors, their measured
 //!    rates and the command applied over the period that just ended;
 //! 4. **control** — compute the new command;
-//! 5. **actuate** — hold it for the next `control_every` plant steps;
+//! 5. **actuate** — apply the plant's actuator limits ([`Plant::saturate`])
+//!    and hold the command for the next `control_every` plant steps;
 //! 6. **record** — write a trace row (every `record_every` plant steps);
 //! 7. **step** — advance the plant by `dt`; a failure stops the run and keeps
 //!    the trace written so far.
@@ -123,7 +124,10 @@ impl Simulation {
             record_every: world.record_every as usize,
             steps: world.steps(),
             k: 0,
-            applied: Command::default(),
+            applied: Command {
+                v: world.robot.start_velocity[0],
+                w: world.robot.start_velocity[1],
+            },
             out: ControlOutput::default(),
             estimate: Estimate::default(),
             state: StepState::default(),
@@ -212,7 +216,8 @@ impl Simulation {
                 d: self.d,
             });
             // actuate
-            self.applied = self.out.command;
+            self.applied = self.plant.saturate(self.out.command);
+            self.out.command = self.applied;
             self.state = StepState { m, r, errors };
             if let Some(reason) = diverged(&self.applied, &errors) {
                 if let Some(sink) = sink.as_mut() {

@@ -15,10 +15,34 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ),
     ("leso-circle", include_str!("../../worlds/leso-circle.json")),
     ("clockwise", include_str!("../../worlds/clockwise.json")),
+    (
+        "physics-paper",
+        include_str!("../../worlds/physics-paper.json"),
+    ),
+    (
+        "physics-circle-dry",
+        include_str!("../../worlds/physics-circle-dry.json"),
+    ),
+    (
+        "physics-circle-wet",
+        include_str!("../../worlds/physics-circle-wet.json"),
+    ),
+    (
+        "physics-circle-ice",
+        include_str!("../../worlds/physics-circle-ice.json"),
+    ),
+    (
+        "physics-ice-patch",
+        include_str!("../../worlds/physics-ice-patch.json"),
+    ),
+    (
+        "physics-side-slope",
+        include_str!("../../worlds/physics-side-slope.json"),
+    ),
 ];
 
 /// The world `skidpad run` runs when given none.
-pub const DEFAULT_WORLD: &str = "paper-fig7";
+pub const DEFAULT_WORLD: &str = "physics-paper";
 
 /// The text of a built-in world by name (with or without `.json`).
 pub fn find(name: &str) -> Option<&'static str> {

@@ -63,6 +63,19 @@ pub struct RawRobot {
     pub d: Option<f64>,
     /// Start pose of P. Default `(1, −1, 0.5)` (MATH.md §10).
     pub start: Option<RawPose>,
+    /// Start velocity: the robot rolls without slip at this forward speed of the
+    /// axle centre and yaw rate at t = 0 (a flying start). Default at rest.
+    pub start_velocity: Option<RawVelocity>,
+}
+
+/// A forward speed and a yaw rate.
+#[derive(Debug, Clone, Copy, Default, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawVelocity {
+    /// Forward speed of the axle centre, m/s. Default 0.
+    pub v: Option<f64>,
+    /// Yaw rate, rad/s. Default 0.
+    pub w: Option<f64>,
 }
 
 /// A planar pose.
@@ -184,6 +197,168 @@ pub enum RawPlant {
         /// Lateral skid `μ(t)`, m/s.
         mu: Option<RawSignal>,
     },
+    /// A rapier3d rigid-body robot: slip and skid come from wheel–ground friction.
+    Rapier {
+        /// The robot's bodies, wheels, casters and motors.
+        robot: Option<RawRapierRobot>,
+        /// The ground: friction field and slope.
+        ground: Option<RawGround>,
+        /// Solver settings.
+        physics: Option<RawPhysics>,
+    },
+}
+
+/// The physical robot. Positions are in the body frame relative to the axle centre.
+#[derive(Debug, Clone, Default, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawRapierRobot {
+    /// Chassis mass, kg (> 0). Default 10.
+    pub chassis_mass: Option<f64>,
+    /// Chassis box `[length, width, height]`, m (each > 0). Default `[0.6, 0.4, 0.15]`.
+    pub chassis_size: Option<[f64; 3]>,
+    /// Chassis centre of mass relative to the axle centre, m. Default `[-0.1, 0, 0]`.
+    pub com_offset: Option<[f64; 3]>,
+    /// Wheel radius `r`, m (> 0). Default 0.1.
+    pub wheel_radius: Option<f64>,
+    /// Wheel width, m (> 0). Default 0.05.
+    pub wheel_width: Option<f64>,
+    /// Mass of one wheel, kg (> 0). Default 1.
+    pub wheel_mass: Option<f64>,
+    /// Track `b` between the wheel contact centres, m (> wheel width). Default 0.5.
+    pub track: Option<f64>,
+    /// Caster positions `[x, y]`, m. Default `[[-0.35, 0]]`.
+    pub casters: Option<Vec<[f64; 2]>>,
+    /// Caster ball radius, m (in (0, wheel_radius]). Default 0.03.
+    pub caster_radius: Option<f64>,
+    /// Caster friction coefficient (≥ 0), independent of the ground's field. Default 0.02.
+    pub caster_friction: Option<f64>,
+    /// Torque limit of each wheel motor, N·m (> 0). Default 50.
+    pub torque_limit: Option<f64>,
+    /// Wheel speed limit, rad/s (> 0). Default 100.
+    pub wheel_speed_limit: Option<f64>,
+    /// `force_based` (gain in N·m/(rad/s)) or `acceleration_based` (gain in 1/s). Default `force_based`.
+    pub motor_model: Option<RawMotorModel>,
+    /// Motor gain (> 0). Default 100.
+    pub motor_gain: Option<f64>,
+}
+
+/// Wheel motor model.
+#[derive(Debug, Clone, Copy, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum RawMotorModel {
+    /// Torque = gain × speed error, N·m/(rad/s).
+    ForceBased,
+    /// rapier's default acceleration-based motor, gain in 1/s.
+    AccelerationBased,
+}
+
+/// The ground: a plane with a friction field μ(x, y) and an optional slope.
+#[derive(Debug, Clone, Default, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawGround {
+    /// Base friction coefficient μ0 (in [0, 5]). Default 1.
+    pub friction: Option<f64>,
+    /// Friction patches; later ones override earlier ones, all override the grid and the base.
+    pub patches: Option<Vec<RawPatch>>,
+    /// A grid friction map, interpolated bilinearly between nodes.
+    pub grid: Option<RawGrid>,
+    /// Uniform slope angle, rad (in [0, 1.2]), realised as tilted gravity. Default 0.
+    pub slope: Option<f64>,
+    /// Downhill direction of the slope, rad from world x. Default 0.
+    pub slope_downhill: Option<f64>,
+    /// Ramps: tilted boxes on the ground.
+    pub ramps: Option<Vec<RawRamp>>,
+}
+
+/// A friction patch.
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum RawPatch {
+    /// A rectangle rotated by `angle` about its centre.
+    Rect {
+        /// Centre `[x, y]`, m.
+        center: [f64; 2],
+        /// Half-lengths along its own axes, m (> 0).
+        half_extents: [f64; 2],
+        /// Rotation from world x, rad. Default 0.
+        angle: Option<f64>,
+        /// Friction coefficient (in [0, 5]).
+        friction: f64,
+    },
+    /// A disc.
+    Disc {
+        /// Centre `[x, y]`, m.
+        center: [f64; 2],
+        /// Radius, m (> 0).
+        radius: f64,
+        /// Friction coefficient (in [0, 5]).
+        friction: f64,
+    },
+    /// A simple polygon (at least 3 vertices, non-zero area).
+    Polygon {
+        /// Vertices `[x, y]`, m.
+        vertices: Vec<[f64; 2]>,
+        /// Friction coefficient (in [0, 5]).
+        friction: f64,
+    },
+}
+
+/// A grid friction map with `nx × ny` nodes.
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawGrid {
+    /// Position of node (0, 0), m.
+    pub origin: [f64; 2],
+    /// Node spacing, m (> 0).
+    pub cell: f64,
+    /// Nodes along x (≥ 2).
+    pub nx: usize,
+    /// Nodes along y (≥ 2).
+    pub ny: usize,
+    /// `nx × ny` friction values, row-major (x fastest), each in [0, 5].
+    pub values: Vec<f64>,
+}
+
+/// A ramp: a tilted box climbing from its foot line.
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawRamp {
+    /// Midpoint of the foot line `[x, y]`, m.
+    pub start: [f64; 2],
+    /// Slant length, m (> 0).
+    pub length: f64,
+    /// Width, m (> 0).
+    pub width: f64,
+    /// Uphill direction, rad from world x. Default 0.
+    pub heading: Option<f64>,
+    /// Incline, rad (in (0, 0.6]).
+    pub angle: f64,
+}
+
+/// Solver settings.
+#[derive(Debug, Clone, Default, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawPhysics {
+    /// Gravity, m/s² (in (0, 100]). Default 9.81.
+    pub gravity: Option<f64>,
+    /// Solver iterations per step (in [1, 64]). Default 4.
+    pub solver_iterations: Option<usize>,
+    /// `coulomb` (reports friction forces) or `simplified`. Default `coulomb`.
+    pub friction_model: Option<RawFrictionModel>,
+    /// Settling time at zero command before t = 0, s (in [0, 10]). Default 0.2.
+    pub settle_time: Option<f64>,
+    /// Divergence guard: largest chassis speed, m/s (> 0). Default 50.
+    pub max_speed: Option<f64>,
+}
+
+/// Friction model of the solver.
+#[derive(Debug, Clone, Copy, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum RawFrictionModel {
+    /// A Coulomb cone per contact point.
+    Coulomb,
+    /// One friction row per manifold plus a twist row.
+    Simplified,
 }
 
 /// Discretisation of the predefined-time terms over a control period.
@@ -226,6 +401,9 @@ pub enum RawObserver {
         eps03: Option<f64>,
         /// Bound of `|μ̇|`, m/s². Default 2.
         eps13: Option<f64>,
+        /// Clip each estimate to its bound `±ε0` before the controller uses it
+        /// (a project extension for physical plants, see the observer docs). Default false.
+        clamp_to_bounds: Option<bool>,
         /// Default `implicit`.
         discretization: Option<RawDiscretization>,
     },
@@ -262,6 +440,10 @@ pub enum RawController {
         mu_hat_dot: Option<bool>,
         /// Track the Section 3.3 shifted point (MATH.md §8, E7). Default false.
         redesign: Option<bool>,
+        /// Boundary layers `[φ03 (rad), φ04 (m), φ05 (m)]`: each Φ's sign term becomes
+        /// sat(z/φ) (a project extension for physical plants; 0 is the paper's exact sign).
+        /// Default `[0, 0, 0]`.
+        boundary_layer: Option<[f64; 3]>,
         /// Default `implicit`.
         discretization: Option<RawDiscretization>,
     },

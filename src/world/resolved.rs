@@ -6,7 +6,8 @@ use serde::Serialize;
 use crate::controller::{Controller, Kanayama, PaperController, PointTracking};
 use crate::math::{Discretization, PredefinedTime};
 use crate::observer::{LinearEso, Observer, Oracle, PtChannelGains, PtObserver};
-use crate::plant::{KinematicPlant, Plant, PlantError};
+use crate::plant::rapier::RapierConfig;
+use crate::plant::{Command, KinematicPlant, Plant, PlantError, RapierPlant};
 use crate::reference::{Profile, Reference};
 use crate::signal::Signal;
 
@@ -48,6 +49,8 @@ pub struct Robot {
     pub d: f64,
     /// Start pose of P `(x, y, θ)`.
     pub start: [f64; 3],
+    /// Start velocity `(v, w)`: m/s, rad/s.
+    pub start_velocity: [f64; 2],
 }
 
 /// A reference trajectory.
@@ -87,6 +90,8 @@ pub enum PlantSpec {
         /// m/s.
         mu: Signal,
     },
+    /// rapier3d rigid-body robot.
+    Rapier(RapierConfig),
 }
 
 /// The observer.
@@ -119,6 +124,8 @@ pub enum ObserverSpec {
         eps03: f64,
         /// See `eps01`.
         eps13: f64,
+        /// Clip estimates to `±ε0`.
+        clamp_to_bounds: bool,
         /// Discretisation.
         discretization: Discretization,
     },
@@ -155,6 +162,8 @@ pub enum ControllerSpec {
         mu_hat_dot: bool,
         /// Section 3.3 shifted point.
         redesign: bool,
+        /// Boundary layers of Φ03, Φ04, Φ05 (rad, m, m; 0 = exact sign).
+        boundary_layer: [f64; 3],
         /// Discretisation.
         discretization: Discretization,
     },
@@ -248,14 +257,27 @@ impl World {
 
     /// The plant at its start pose.
     pub fn build_plant(&self) -> Result<Box<dyn Plant>, PlantError> {
+        let [v, w] = self.robot.start_velocity;
+        let rolling = Command { v, w };
         Ok(match &self.plant {
-            PlantSpec::Kinematic { eta_v, eta_w, mu } => Box::new(KinematicPlant::new(
-                self.robot.d,
-                self.robot.start,
-                eta_v.clone(),
-                eta_w.clone(),
-                mu.clone(),
-            )),
+            PlantSpec::Kinematic { eta_v, eta_w, mu } => {
+                let mut p = KinematicPlant::new(
+                    self.robot.d,
+                    self.robot.start,
+                    eta_v.clone(),
+                    eta_w.clone(),
+                    mu.clone(),
+                );
+                p.set_rolling(rolling);
+                Box::new(p)
+            }
+            PlantSpec::Rapier(cfg) => {
+                let mut p = RapierPlant::new(cfg, self.robot.d, self.robot.start)?;
+                if rolling != Command::default() {
+                    p.set_rolling(rolling);
+                }
+                Box::new(p)
+            }
         })
     }
 
@@ -275,6 +297,7 @@ impl World {
                 eps12,
                 eps03,
                 eps13,
+                clamp_to_bounds,
                 discretization,
             } => {
                 let g = |t_c: f64, eps0: f64, eps1: f64| PtChannelGains {
@@ -283,12 +306,14 @@ impl World {
                     eps0,
                     eps1,
                 };
-                Box::new(PtObserver::new(
+                let mut o = PtObserver::new(
                     g(*t_c01, *eps02, *eps12),
                     g(*t_c02, *eps03, *eps13),
                     g(*t_c02, *eps01, *eps11),
                     *discretization,
-                ))
+                );
+                o.clamp_to_bounds = *clamp_to_bounds;
+                Box::new(o)
             }
             ObserverSpec::Eso { omega_o } => Box::new(LinearEso::new(*omega_o)),
             ObserverSpec::Oracle => Box::new(Oracle::default()),
@@ -308,11 +333,12 @@ impl World {
                 w_min,
                 mu_hat_dot,
                 redesign,
+                boundary_layer: bl,
                 discretization,
             } => Box::new(PaperController {
-                phi03: PredefinedTime::new(*k01, *k02, *p, *t_c03),
-                phi04: PredefinedTime::new(*k01, *k02, *p, *t_c04),
-                phi05: PredefinedTime::new(*k01, *k02, *p, *t_c05),
+                phi03: PredefinedTime::new(*k01, *k02, *p, *t_c03).with_layer(bl[0]),
+                phi04: PredefinedTime::new(*k01, *k02, *p, *t_c04).with_layer(bl[1]),
+                phi05: PredefinedTime::new(*k01, *k02, *p, *t_c05).with_layer(bl[2]),
                 w_min: *w_min,
                 use_mu_hat_dot: *mu_hat_dot,
                 redesign: *redesign,

@@ -236,7 +236,28 @@ pub fn validate(raw: RawWorld) -> R<World> {
         "must be in [0, 10] m",
     )?;
     let start = pose("robot.start", rr.start, [1.0, -1.0, 0.5])?;
-    let robot = Robot { d, start };
+    let sv = rr.start_velocity.unwrap_or_default();
+    let start_velocity = [
+        range(
+            "robot.start_velocity.v",
+            sv.v.unwrap_or(0.0),
+            -100.0,
+            100.0,
+            "must be in [-100, 100] m/s",
+        )?,
+        range(
+            "robot.start_velocity.w",
+            sv.w.unwrap_or(0.0),
+            -100.0,
+            100.0,
+            "must be in [-100, 100] rad/s",
+        )?,
+    ];
+    let robot = Robot {
+        d,
+        start,
+        start_velocity,
+    };
 
     let mut slot = 0u64;
     let reference = match raw.reference {
@@ -291,6 +312,11 @@ pub fn validate(raw: RawWorld) -> R<World> {
                 mu: sig("plant.mu", mu, dm)?,
             }
         }
+        Some(RawPlant::Rapier {
+            robot,
+            ground,
+            physics,
+        }) => PlantSpec::Rapier(super::validate_rapier::rapier(robot, ground, physics, dt)?),
     };
 
     let observer = match raw.observer {
@@ -308,8 +334,10 @@ pub fn validate(raw: RawWorld) -> R<World> {
             eps12,
             eps03,
             eps13,
+            clamp_to_bounds,
             discretization: disc,
         }) => ObserverSpec::PredefinedTime {
+            clamp_to_bounds: clamp_to_bounds.unwrap_or(false),
             k01: positive("observer.k01", k01.unwrap_or(5.0))?,
             k02: positive("observer.k02", k02.unwrap_or(2.0))?,
             p: power("observer.p", p.unwrap_or(2.0))?,
@@ -355,8 +383,22 @@ pub fn validate(raw: RawWorld) -> R<World> {
             w_min,
             mu_hat_dot,
             redesign,
+            boundary_layer,
             discretization: disc,
         }) => ControllerSpec::Paper {
+            boundary_layer: {
+                let bl = boundary_layer.unwrap_or([0.0; 3]);
+                for (i, v) in bl.iter().enumerate() {
+                    range(
+                        &format!("controller.boundary_layer[{i}]"),
+                        *v,
+                        0.0,
+                        10.0,
+                        "must be in [0, 10]",
+                    )?;
+                }
+                bl
+            },
             k01: positive("controller.k01", k01.unwrap_or(5.0))?,
             k02: positive("controller.k02", k02.unwrap_or(2.0))?,
             p: power("controller.p", p.unwrap_or(2.0))?,
@@ -450,6 +492,7 @@ fn default_observer() -> ObserverSpec {
         eps12: 0.7,
         eps03: 2.0,
         eps13: 2.0,
+        clamp_to_bounds: false,
         discretization: Discretization::Implicit,
     }
 }
@@ -465,6 +508,7 @@ fn default_controller() -> ControllerSpec {
         w_min: 0.05,
         mu_hat_dot: true,
         redesign: false,
+        boundary_layer: [0.0; 3],
         discretization: Discretization::Implicit,
     }
 }

@@ -8,7 +8,7 @@
 //! paper's slip and skid quantities refer to.
 
 /// Everything the rapier plant needs besides `d` and the start pose.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct RapierConfig {
     /// The robot's bodies, wheels, casters and motors.
     pub robot: RobotConfig,
@@ -19,7 +19,8 @@ pub struct RapierConfig {
 }
 
 /// How a wheel motor turns its speed error into torque (rapier's `MotorModel`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum MotorModel {
     /// Rapier's default: the gain is an acceleration gain (1/s), scaled by the
     /// wheel's effective inertia, so the torque per unit of speed error is
@@ -31,7 +32,7 @@ pub enum MotorModel {
 }
 
 /// The differential-drive robot.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct RobotConfig {
     /// Chassis mass, kg (default 10). The chassis is a uniform box, so its
     /// centre of mass is the box centre.
@@ -132,7 +133,8 @@ impl RobotConfig {
 }
 
 /// A region of the ground with its own friction coefficient.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
 pub enum Patch {
     /// A rectangle rotated by `angle` about its centre.
     Rect {
@@ -214,7 +216,7 @@ impl Patch {
 /// is bilinear; outside the node rectangle
 /// `[origin, origin + ((nx−1), (ny−1)) × cell]` the map does not apply and
 /// the base friction (or a patch) holds.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct FrictionGrid {
     /// World position of node (0, 0), m.
     pub origin: [f64; 2],
@@ -250,7 +252,7 @@ impl FrictionGrid {
 
 /// A ramp: a tilted box whose top face leaves the ground along a line and
 /// climbs at `angle` for `length`, ending in a vertical drop.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Ramp {
     /// Midpoint `(x, y)` of the foot line, where the top face meets the ground, m.
     pub start: [f64; 2],
@@ -265,7 +267,7 @@ pub struct Ramp {
 }
 
 /// The ground: a flat plane z = 0 with a friction field on it.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct GroundConfig {
     /// Base friction coefficient μ0, dimensionless (default 1.0, dry).
     pub base_friction: f64,
@@ -338,7 +340,8 @@ impl GroundConfig {
 }
 
 /// How rapier solves friction (rapier's `FrictionModel`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum FrictionModel {
     /// One friction row per manifold plus a twist row; faster, but contact
     /// `tangent_impulse` reads 0, so friction forces cannot be reported.
@@ -349,7 +352,7 @@ pub enum FrictionModel {
 }
 
 /// Solver settings. The step `dt` is given by the runner at each `step`.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct PhysicsConfig {
     /// Gravity magnitude g, m/s² (default 9.81).
     pub gravity: f64,

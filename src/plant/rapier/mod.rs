@@ -342,6 +342,49 @@ impl RapierPlant {
         Ok(plant)
     }
 
+    /// Sets the robot rolling without slip at `cmd` (forward speed of the axle
+    /// centre and yaw rate): chassis and wheel velocities, wheel spin and motor
+    /// targets all consistent, so a run can start in motion (a flying start)
+    /// instead of asking for an infinite acceleration at t = 0.
+    pub fn set_rolling(&mut self, cmd: Command) {
+        let targets = self.targets(cmd);
+        let (rot, com, axle) = {
+            let b = &self.world.bodies[self.chassis];
+            (
+                *b.rotation(),
+                b.translation(),
+                b.position().transform_point(self.axle_local),
+            )
+        };
+        let (bx, by) = (rot * Vector::X, rot * Vector::Y);
+        let omega = Vector::new(0.0, 0.0, cmd.w as Real);
+        let v_axle = bx * cmd.v as Real;
+        let vel_at = |p: Vector| v_axle + omega.cross(p - axle);
+        if let Some(b) = self.world.bodies.get_mut(self.chassis) {
+            b.set_linvel(vel_at(com), true);
+            b.set_angvel(omega, true);
+        }
+        for i in 0..2 {
+            if let Some(wb) = self.world.bodies.get_mut(self.wheel_bodies[i]) {
+                let p = wb.translation();
+                wb.set_linvel(vel_at(p), true);
+                wb.set_angvel(omega + by * targets[i] as Real, true);
+            }
+            if let Some(j) = self.world.impulse_joints.get_mut(self.joints[i], true) {
+                j.data.set_motor_velocity(
+                    JointAxis::AngX,
+                    targets[i] as Real,
+                    self.robot.motor_gain as Real,
+                );
+            }
+            self.applied_target[i] = targets[i] as Real;
+        }
+        self.last_cmd = cmd;
+        let theta = self.heading;
+        self.derive();
+        self.derived.meas.theta = theta;
+    }
+
     /// The robot's configuration.
     pub fn robot(&self) -> &RobotConfig {
         &self.robot
@@ -753,6 +796,25 @@ impl Plant for RapierPlant {
 
     fn measure(&self) -> Measurement {
         self.derived.meas
+    }
+
+    /// Scales both wheel targets by one factor so the faster stays within the
+    /// wheel speed limit: the curvature `w/v` of the command is kept.
+    fn saturate(&self, cmd: Command) -> Command {
+        let (r, half_b) = (self.robot.wheel_radius, 0.5 * self.robot.track);
+        let fastest = (cmd.v - cmd.w * half_b)
+            .abs()
+            .max((cmd.v + cmd.w * half_b).abs())
+            / r;
+        let lim = self.robot.wheel_speed_limit;
+        if fastest <= lim || !fastest.is_finite() {
+            return cmd;
+        }
+        let k = lim / fastest;
+        Command {
+            v: cmd.v * k,
+            w: cmd.w * k,
+        }
     }
 
     fn truth(&self) -> Truth {
