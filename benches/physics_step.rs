@@ -5,6 +5,7 @@
 //! nothing else. One iteration = one `Plant::step`.
 //! `physics/step_with_knobs`: the same with every disturbance knob engaged
 //! (friction scale, external force, a friction patch), to bound their cost.
+//! `physics/closed_loop_step` and `physics/same_robot_raw_step`: see [`closed_loop`].
 //!
 //! History (shared 2-core machine, `cargo bench --bench physics_step`,
 //! rapier3d 0.36.1, Coulomb friction, 4 solver iterations):
@@ -12,6 +13,9 @@
 //!   7.2–7.5 µs (the knobs cost nothing measurable). A command that changes
 //!   every step (closed loop: the joint motors are rewritten) measured ~5 %
 //!   slower than a constant one in the test profile (113k vs 119k steps/s).
+//! - closed loop added (same run): raw_step 7.20 µs, step_with_knobs 7.72 µs,
+//!   closed_loop_step 9.42 µs (106k steps/s), same_robot_raw_step 8.01 µs:
+//!   closed loop / raw = 1.18.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use skidpad::plant::rapier::{Patch, RapierPlant};
@@ -50,5 +54,32 @@ fn raw_step(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, raw_step);
+/// `physics/closed_loop_step` against `physics/same_robot_raw_step`, side by
+/// side: one tick of the closed loop on `physics-circle-dry` (sense, three
+/// observer channels, the paper's controller, actuate, rapier step; nothing
+/// recorded) and the same robot on the same ground stepped raw with the
+/// world's rolling command.
+fn closed_loop(c: &mut Criterion) {
+    use skidpad::sim::Simulation;
+    use skidpad::world::{PlantSpec, builtin, parse_world};
+    let mut v: serde_json::Value =
+        serde_json::from_str(builtin::find("physics-circle-dry").expect("built in")).expect("json");
+    v["duration"] = serde_json::json!(1e4); // never ends during the measurement
+    let world = parse_world(&v.to_string(), "physics-circle-dry").expect("valid");
+    let mut g = c.benchmark_group("physics");
+    let mut sim = Simulation::new(&world).expect("runs");
+    g.bench_function("closed_loop_step", |b| b.iter(|| black_box(sim.tick(None))));
+    let PlantSpec::Rapier(cfg) = &world.plant else {
+        unreachable!("a physics world")
+    };
+    let mut p = RapierPlant::new(cfg, world.robot.d, world.robot.start).expect("builds");
+    let cmd = Command { v: 1.0, w: 0.5 };
+    p.set_rolling(cmd);
+    g.bench_function("same_robot_raw_step", |b| {
+        b.iter(|| p.step(black_box(cmd), DT).expect("no divergence"))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, raw_step, closed_loop);
 criterion_main!(benches);
