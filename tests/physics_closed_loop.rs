@@ -36,7 +36,12 @@ fn ice_run_completes_and_reports_its_degradation() {
     let (out_i, ice) = run(&world("physics-circle-ice"));
     assert!(out_d.stopped.is_none() && out_i.stopped.is_none());
     // every number of the summary is finite: no blow-up
-    for v in [ice.errors.x_e.rms, ice.errors.y_e.rms, ice.errors.theta_e.rms, ice.estimation.eta_w.rms] {
+    for v in [
+        ice.errors.x_e.rms,
+        ice.errors.y_e.rms,
+        ice.errors.theta_e.rms,
+        ice.estimation.eta_w.rms,
+    ] {
         assert!(v.is_finite());
     }
     // worse than dry, and the summary says so (no claim of success)
@@ -53,7 +58,8 @@ fn ice_run_completes_and_reports_its_degradation() {
 
 #[test]
 fn physics_trace_has_the_ground_truth_columns() {
-    let mut v: serde_json::Value = serde_json::from_str(skidpad::world::builtin::find("physics-ice-patch").unwrap()).unwrap();
+    let mut v: serde_json::Value =
+        serde_json::from_str(skidpad::world::builtin::find("physics-ice-patch").unwrap()).unwrap();
     v["duration"] = serde_json::json!(1.5);
     let w = world_from(&v.to_string());
     let (out, _) = run(&w);
@@ -79,15 +85,22 @@ fn physics_trace_has_the_ground_truth_columns() {
     let mean = settled.clone().map(|i| nl[i] + nr[i]).sum::<f64>() / settled.len() as f64;
     let robot = skidpad::plant::rapier::RobotConfig::default();
     let expected = robot.total_mass() * 9.81 * robot.driven_load_share();
-    assert!((mean - expected).abs() < 0.02 * expected, "{mean} N vs {expected} N");
+    assert!(
+        (mean - expected).abs() < 0.02 * expected,
+        "{mean} N vs {expected} N"
+    );
     // dry base friction under the wheels at the start (stored as f32 by the engine)
     assert!((col(&out.trace, "mu_ground_l")[0] - 0.9).abs() < 1e-6); // f32 physics
 }
 
 #[test]
 fn every_physics_world_runs() {
-    for (name, _) in skidpad::world::builtin::BUILTIN.iter().filter(|(n, _)| n.starts_with("physics-")) {
-        let mut v: serde_json::Value = serde_json::from_str(skidpad::world::builtin::find(name).unwrap()).unwrap();
+    for (name, _) in skidpad::world::builtin::BUILTIN
+        .iter()
+        .filter(|(n, _)| n.starts_with("physics-"))
+    {
+        let mut v: serde_json::Value =
+            serde_json::from_str(skidpad::world::builtin::find(name).unwrap()).unwrap();
         v["duration"] = serde_json::json!(1.0);
         let w = world_from(&v.to_string());
         let (out, s) = run(&w);
@@ -99,18 +112,42 @@ fn every_physics_world_runs() {
 #[test]
 fn refuses_physically_meaningless_robots() {
     for (patch, path) in [
-        (r#"{"robot": {"chassis_mass": -1}}"#, "plant.robot.chassis_mass"),
-        (r#"{"robot": {"wheel_radius": 0}}"#, "plant.robot.wheel_radius"),
+        (
+            r#"{"robot": {"chassis_mass": -1}}"#,
+            "plant.robot.chassis_mass",
+        ),
+        (
+            r#"{"robot": {"wheel_radius": 0}}"#,
+            "plant.robot.wheel_radius",
+        ),
         (r#"{"robot": {"track": 0}}"#, "plant.robot.track"),
         (r#"{"robot": {"track": 0.04}}"#, "plant.robot.track"),
         (r#"{"ground": {"friction": -0.1}}"#, "plant.ground.friction"),
-        (r#"{"ground": {"patches": [{"type": "disc", "center": [0, 0], "radius": -1, "friction": 0.1}]}}"#, "plant.ground.patches[0].radius"),
-        (r#"{"ground": {"patches": [{"type": "rect", "center": [1e9, 0], "half_extents": [1, 1], "friction": 0.1}]}}"#, "plant.ground.patches[0].center[0]"),
-        (r#"{"ground": {"patches": [{"type": "polygon", "vertices": [[0, 0], [1, 1], [2, 2]], "friction": 0.1}]}}"#, "plant.ground.patches[0].vertices"),
-        (r#"{"ground": {"grid": {"origin": [0, 0], "cell": 1, "nx": 2, "ny": 2, "values": [1, 1, 1]}}}"#, "plant.ground.grid.values"),
+        (
+            r#"{"ground": {"patches": [{"type": "disc", "center": [0, 0], "radius": -1, "friction": 0.1}]}}"#,
+            "plant.ground.patches[0].radius",
+        ),
+        (
+            r#"{"ground": {"patches": [{"type": "rect", "center": [1e9, 0], "half_extents": [1, 1], "friction": 0.1}]}}"#,
+            "plant.ground.patches[0].center[0]",
+        ),
+        (
+            r#"{"ground": {"patches": [{"type": "polygon", "vertices": [[0, 0], [1, 1], [2, 2]], "friction": 0.1}]}}"#,
+            "plant.ground.patches[0].vertices",
+        ),
+        (
+            r#"{"ground": {"grid": {"origin": [0, 0], "cell": 1, "nx": 2, "ny": 2, "values": [1, 1, 1]}}}"#,
+            "plant.ground.grid.values",
+        ),
         (r#"{"ground": {"slope": 2.0}}"#, "plant.ground.slope"),
-        (r#"{"robot": {"casters": [[0.0, 0.0]]}}"#, "plant.robot.casters[0][0]"),
-        (r#"{"physics": {"solver_iterations": 0}}"#, "plant.physics.solver_iterations"),
+        (
+            r#"{"robot": {"casters": [[0.0, 0.0]]}}"#,
+            "plant.robot.casters[0][0]",
+        ),
+        (
+            r#"{"physics": {"solver_iterations": 0}}"#,
+            "plant.physics.solver_iterations",
+        ),
     ] {
         let mut plant: serde_json::Value = serde_json::from_str(patch).unwrap();
         plant["type"] = serde_json::json!("rapier");
