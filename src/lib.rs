@@ -13,6 +13,7 @@
 //! types these modules run on.
 
 pub mod controller;
+pub mod disturbance;
 pub mod math;
 pub mod observer;
 pub mod output;

@@ -81,6 +81,11 @@ pub trait Plant {
     }
     /// Advances by `dt` s holding `cmd`.
     fn step(&mut self, cmd: Command, dt: f64) -> Result<(), PlantError>;
+    /// The rapier plant behind this trait object, if it is one: the
+    /// disturbance layer reaches traction, forces and motors through it.
+    fn as_rapier_mut(&mut self) -> Option<&mut RapierPlant> {
+        None
+    }
     /// Names of the plant's own trace columns (after the standard ones).
     fn extra_columns(&self) -> &'static [&'static str] {
         &[]

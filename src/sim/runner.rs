@@ -1,19 +1,22 @@
 //! The fixed-step closed loop. Each plant step runs these stages in order:
 //!
-//! 1. **sense** — read the plant's sensors (every control period);
+//! 1. **sense** — read the plant's sensors (every control period), through
+//!    the sensor faults of the disturbance layer ([`crate::disturbance`]);
 //! 2. **reference** — sample the reference at the same instant;
 //! 3. **estimate** — update the observer with the errors, their measured
 //!    rates and the command applied over the period that just ended;
 //! 4. **control** — compute the new command;
 //! 5. **actuate** — apply the plant's actuator limits ([`Plant::saturate`])
-//!    and hold the command for the next `control_every` plant steps;
+//!    and hold the command for the next `control_every` plant steps; the
+//!    plant receives it through the actuator faults of the disturbance layer;
 //! 6. **record** — write a trace row (every `record_every` plant steps);
-//! 7. **step** — advance the plant by `dt`; a failure stops the run and keeps
-//!    the trace written so far.
+//! 7. **step** — apply traction, force and motor disturbances, then advance
+//!    the plant by `dt`; a failure stops the run and keeps the trace written so far.
 //!
 //! Time is `k · dt` for step `k`: no wall clock, no accumulated rounding.
 
 use crate::controller::{ControlInput, ControlOutput, Controller, ControllerError};
+use crate::disturbance::Injector;
 use crate::math::{to_body, wrap_angle};
 use crate::observer::{Errors, Estimate, Observer, ObserverInput};
 use crate::plant::{Command, Measurement, Plant, PlantError};
@@ -87,6 +90,9 @@ pub struct Simulation {
     steps: usize,
     k: usize,
     applied: Command,
+    /// What the plant receives: `applied` after actuator faults.
+    plant_cmd: Command,
+    injector: Injector,
     out: ControlOutput,
     estimate: Estimate,
     state: StepState,
@@ -112,6 +118,8 @@ impl Simulation {
         controller.check_reference(&reference, world.duration, world.dt)?;
         let plant = world.build_plant()?;
         let d = plant.d();
+        let [v, w] = world.robot.start_velocity;
+        let start = Command { v, w };
         Ok(Self {
             plant,
             observer: world.build_observer(),
@@ -124,10 +132,9 @@ impl Simulation {
             record_every: world.record_every as usize,
             steps: world.steps(),
             k: 0,
-            applied: Command {
-                v: world.robot.start_velocity[0],
-                w: world.robot.start_velocity[1],
-            },
+            applied: start,
+            plant_cmd: start,
+            injector: Injector::new(world.disturbances.clone(), world.seed),
             out: ControlOutput::default(),
             estimate: Estimate::default(),
             state: StepState::default(),
@@ -145,6 +152,7 @@ impl Simulation {
                 .map(|n| format!("ctl_{n}")),
         );
         c.extend(self.plant.extra_columns().iter().map(|s| s.to_string()));
+        c.extend(self.injector.columns().iter().cloned());
         c
     }
 
@@ -190,7 +198,12 @@ impl Simulation {
         let recording = sink.is_some() && k % self.record_every == 0;
         if k % self.control_every == 0 {
             // sense
-            let m = self.plant.measure();
+            let truth_m = self.plant.measure();
+            let m = if self.injector.is_empty() {
+                truth_m
+            } else {
+                self.injector.sense(t, truth_m)
+            };
             // reference
             let r = self.reference.sample(t);
             let (errors, rates) = errors_and_rates(&m, &r);
@@ -218,7 +231,22 @@ impl Simulation {
             // actuate
             self.applied = self.plant.saturate(self.out.command);
             self.out.command = self.applied;
-            self.state = StepState { m, r, errors };
+            self.plant_cmd = if self.injector.is_empty() {
+                self.applied
+            } else {
+                self.injector.actuate(t, self.applied)
+            };
+            // the trace records the true pose and its errors
+            let true_errors = if self.injector.is_empty() {
+                errors
+            } else {
+                errors_and_rates(&truth_m, &r).0
+            };
+            self.state = StepState {
+                m: truth_m,
+                r,
+                errors: true_errors,
+            };
             if let Some(reason) = diverged(&self.applied, &errors) {
                 if let Some(sink) = sink.as_mut() {
                     self.record(t, *sink);
@@ -241,8 +269,13 @@ impl Simulation {
         if k >= self.steps {
             return Tick::Done;
         }
-        // step
-        if let Err(e) = self.plant.step(self.applied, self.dt) {
+        // step (disturbances on traction, forces and motors first)
+        if !self.injector.is_empty() {
+            let heading = self.plant.measure().theta;
+            self.injector
+                .before_step(t, self.dt, heading, self.plant.as_mut());
+        }
+        if let Err(e) = self.plant.step(self.plant_cmd, self.dt) {
             self.k = k + 1;
             return Tick::Stopped(Stop {
                 t: (k + 1) as f64 * self.dt,
@@ -281,6 +314,7 @@ impl Simulation {
         ]);
         row.extend_from_slice(&out.terms);
         self.plant.record_extra(row);
+        self.injector.record(row);
         sink(row);
     }
 }

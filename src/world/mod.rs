@@ -7,6 +7,7 @@ mod error;
 pub mod raw;
 pub mod resolved;
 mod validate;
+mod validate_disturbance;
 mod validate_rapier;
 
 pub use error::WorldError;

@@ -51,8 +51,185 @@ pub struct RawWorld {
     pub observer: Option<RawObserver>,
     /// The controller. Default: the paper's with `T_c03 = 1, T_c04 = 2, T_c05 = 3`.
     pub controller: Option<RawController>,
+    /// Disturbances injected into the run (traction, forces, actuators, sensors).
+    pub disturbances: Option<Vec<RawDisturbance>>,
     /// Tolerances used to score the run.
     pub metrics: Option<RawMetrics>,
+}
+
+/// Wheel selector.
+#[derive(Debug, Clone, Copy, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum RawWheel {
+    /// Left wheel.
+    Left,
+    /// Right wheel.
+    Right,
+    /// Both wheels.
+    Both,
+}
+
+/// Frame of a force or impulse.
+#[derive(Debug, Clone, Copy, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum RawFrame {
+    /// World frame.
+    World,
+    /// Body frame (turns with the robot).
+    Body,
+}
+
+/// One injected disturbance. `from`/`until` (s) bound when it acts; default always.
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum RawDisturbance {
+    /// Friction × `scale(t)` on a wheel (rapier).
+    FrictionScale {
+        /// Default both.
+        wheel: Option<RawWheel>,
+        /// Scale schedule (≥ 0): step, ramp, sine, sum, ….
+        scale: RawSignal,
+    },
+    /// Friction scale switching between `low` and `high` at seeded Poisson times (rapier).
+    FrictionTelegraph {
+        /// Default both.
+        wheel: Option<RawWheel>,
+        /// Scale in the low state (≥ 0).
+        low: f64,
+        /// Scale in the high state (≥ 0), the state at t = 0.
+        high: f64,
+        /// Mean switches per second (> 0).
+        rate: f64,
+        /// Default: derived from the world seed.
+        seed: Option<u64>,
+    },
+    /// A friction patch that appears at `from`, disappears at `until` and moves at `velocity` (rapier).
+    Patch {
+        /// The patch at time `from`.
+        patch: RawPatch,
+        /// s. Default 0.
+        from: Option<f64>,
+        /// s. Default never.
+        until: Option<f64>,
+        /// m/s, world frame. Default `[0, 0]`.
+        velocity: Option<[f64; 2]>,
+    },
+    /// A force on the chassis, N (rapier): constant wind, a slope change, pulses (step sums).
+    Force {
+        /// Default world.
+        frame: Option<RawFrame>,
+        /// x component, N.
+        fx: RawSignal,
+        /// y component, N.
+        fy: RawSignal,
+    },
+    /// An impulse on the chassis at `time`, N·s (rapier).
+    Impulse {
+        /// s (≥ 0).
+        time: f64,
+        /// Default world.
+        frame: Option<RawFrame>,
+        /// N·s.
+        px: f64,
+        /// N·s.
+        py: f64,
+    },
+    /// The plant receives `(v_gain v + v_offset, w_gain w + w_offset)` (both plants).
+    CommandFault {
+        /// s. Default 0.
+        from: Option<f64>,
+        /// s. Default never.
+        until: Option<f64>,
+        /// Default 1.
+        v_gain: Option<f64>,
+        /// m/s. Default 0.
+        v_offset: Option<f64>,
+        /// Default 1.
+        w_gain: Option<f64>,
+        /// rad/s. Default 0.
+        w_offset: Option<f64>,
+    },
+    /// Wheel speed target × `gain` + `offset` (rapier).
+    WheelFault {
+        /// Default both.
+        wheel: Option<RawWheel>,
+        /// s. Default 0.
+        from: Option<f64>,
+        /// s. Default never.
+        until: Option<f64>,
+        /// Default 1.
+        gain: Option<f64>,
+        /// rad/s. Default 0.
+        offset: Option<f64>,
+    },
+    /// Motor torque limit dropped to `limit` N·m (rapier).
+    TorqueLimit {
+        /// Default both.
+        wheel: Option<RawWheel>,
+        /// s. Default 0.
+        from: Option<f64>,
+        /// s. Default never.
+        until: Option<f64>,
+        /// N·m (≥ 0).
+        limit: f64,
+    },
+    /// A dead wheel: its motor gives no torque (rapier).
+    DeadWheel {
+        /// The wheel.
+        wheel: RawWheel,
+        /// s. Default 0.
+        from: Option<f64>,
+        /// s. Default never.
+        until: Option<f64>,
+    },
+    /// Gaussian noise on the readings (both plants); standard deviations default 0.
+    SensorNoise {
+        /// s. Default 0.
+        from: Option<f64>,
+        /// s. Default never.
+        until: Option<f64>,
+        /// On x and y, m.
+        position: Option<f64>,
+        /// On θ, rad.
+        heading: Option<f64>,
+        /// On vx and vy, m/s.
+        velocity: Option<f64>,
+        /// On the yaw rate, rad/s.
+        yaw_rate: Option<f64>,
+    },
+    /// Constant bias on the readings (both plants); defaults 0.
+    SensorBias {
+        /// s. Default 0.
+        from: Option<f64>,
+        /// s. Default never.
+        until: Option<f64>,
+        /// On x, m.
+        x: Option<f64>,
+        /// On y, m.
+        y: Option<f64>,
+        /// On θ, rad.
+        heading: Option<f64>,
+        /// On vx, m/s.
+        vx: Option<f64>,
+        /// On vy, m/s.
+        vy: Option<f64>,
+        /// On the yaw rate, rad/s.
+        yaw_rate: Option<f64>,
+    },
+    /// Readings arrive `steps` control periods late (both plants).
+    SensorLatency {
+        /// Integer in [1, 1000].
+        steps: usize,
+    },
+    /// Each reading is lost with `probability`; the last one is held (both plants).
+    SensorDropout {
+        /// s. Default 0.
+        from: Option<f64>,
+        /// s. Default never.
+        until: Option<f64>,
+        /// In [0, 1].
+        probability: f64,
+    },
 }
 
 /// Geometry of the tracked point and the start pose.

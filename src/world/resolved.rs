@@ -38,6 +38,8 @@ pub struct World {
     pub observer: ObserverSpec,
     /// Controller.
     pub controller: ControllerSpec,
+    /// Injected disturbances.
+    pub disturbances: Vec<crate::disturbance::Disturbance>,
     /// Scoring tolerances.
     pub metrics: Metrics,
 }

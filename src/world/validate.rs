@@ -439,6 +439,14 @@ pub fn validate(raw: RawWorld) -> R<World> {
         },
     };
 
+    let rapier = matches!(plant, PlantSpec::Rapier(_));
+    let disturbances = super::validate_disturbance::disturbances(
+        raw.disturbances.unwrap_or_default(),
+        rapier,
+        seed,
+        duration,
+    )?;
+
     let rm = raw.metrics.unwrap_or_default();
     let tol_estimate = positive("metrics.tol_estimate", rm.tol_estimate.unwrap_or(0.05))?;
     let b = bounds(&observer, &controller, tol_estimate);
@@ -474,6 +482,7 @@ pub fn validate(raw: RawWorld) -> R<World> {
         plant,
         observer,
         controller,
+        disturbances,
         metrics,
     })
 }

@@ -160,64 +160,7 @@ pub fn rapier(
     let mut patches = Vec::new();
     for (i, p) in g.patches.unwrap_or_default().into_iter().enumerate() {
         let pp = format!("{b}.patches[{i}]");
-        patches.push(match p {
-            RawPatch::Rect {
-                center,
-                half_extents,
-                angle,
-                friction: mu,
-            } => Patch::Rect {
-                center: point(&format!("{pp}.center"), center)?,
-                half_extents: [
-                    pos(&format!("{pp}.half_extents[0]"), half_extents[0], FAR)?,
-                    pos(&format!("{pp}.half_extents[1]"), half_extents[1], FAR)?,
-                ],
-                angle: within(&format!("{pp}.angle"), angle.unwrap_or(0.0), -10.0, 10.0)?,
-                friction: friction(&format!("{pp}.friction"), mu)?,
-            },
-            RawPatch::Disc {
-                center,
-                radius,
-                friction: mu,
-            } => Patch::Disc {
-                center: point(&format!("{pp}.center"), center)?,
-                radius: pos(&format!("{pp}.radius"), radius, FAR)?,
-                friction: friction(&format!("{pp}.friction"), mu)?,
-            },
-            RawPatch::Polygon {
-                vertices,
-                friction: mu,
-            } => {
-                if vertices.len() < 3 {
-                    return Err(WorldError::invalid(
-                        format!("{pp}.vertices"),
-                        format!("{} vertices", vertices.len()),
-                        "must hold at least 3 vertices",
-                    ));
-                }
-                for (j, v) in vertices.iter().enumerate() {
-                    point(&format!("{pp}.vertices[{j}]"), *v)?;
-                }
-                let n = vertices.len();
-                let area2: f64 = (0..n)
-                    .map(|j| {
-                        let (a, c) = (vertices[j], vertices[(j + 1) % n]);
-                        a[0] * c[1] - c[0] * a[1]
-                    })
-                    .sum();
-                if area2.abs() < 1e-9 {
-                    return Err(WorldError::invalid(
-                        format!("{pp}.vertices"),
-                        "zero area",
-                        "must enclose a non-zero area",
-                    ));
-                }
-                Patch::Polygon {
-                    vertices,
-                    friction: friction(&format!("{pp}.friction"), mu)?,
-                }
-            }
-        });
+        patches.push(patch(&pp, p)?);
     }
     let grid = match g.grid {
         None => None,
@@ -332,5 +275,67 @@ pub fn rapier(
         robot,
         ground,
         physics,
+    })
+}
+
+/// Resolves one friction patch at `pp` (its field path).
+pub fn patch(pp: &str, p: RawPatch) -> R<Patch> {
+    Ok(match p {
+        RawPatch::Rect {
+            center,
+            half_extents,
+            angle,
+            friction: mu,
+        } => Patch::Rect {
+            center: point(&format!("{pp}.center"), center)?,
+            half_extents: [
+                pos(&format!("{pp}.half_extents[0]"), half_extents[0], FAR)?,
+                pos(&format!("{pp}.half_extents[1]"), half_extents[1], FAR)?,
+            ],
+            angle: within(&format!("{pp}.angle"), angle.unwrap_or(0.0), -10.0, 10.0)?,
+            friction: friction(&format!("{pp}.friction"), mu)?,
+        },
+        RawPatch::Disc {
+            center,
+            radius,
+            friction: mu,
+        } => Patch::Disc {
+            center: point(&format!("{pp}.center"), center)?,
+            radius: pos(&format!("{pp}.radius"), radius, FAR)?,
+            friction: friction(&format!("{pp}.friction"), mu)?,
+        },
+        RawPatch::Polygon {
+            vertices,
+            friction: mu,
+        } => {
+            if vertices.len() < 3 {
+                return Err(WorldError::invalid(
+                    format!("{pp}.vertices"),
+                    format!("{} vertices", vertices.len()),
+                    "must hold at least 3 vertices",
+                ));
+            }
+            for (j, v) in vertices.iter().enumerate() {
+                point(&format!("{pp}.vertices[{j}]"), *v)?;
+            }
+            let n = vertices.len();
+            let area2: f64 = (0..n)
+                .map(|j| {
+                    let (a, c) = (vertices[j], vertices[(j + 1) % n]);
+                    a[0] * c[1] - c[0] * a[1]
+                })
+                .sum();
+            if area2.abs() < 1e-9 {
+                return Err(WorldError::invalid(
+                    format!("{pp}.vertices"),
+                    "zero area",
+                    "must enclose a non-zero area",
+                ));
+            }
+            Patch::Polygon {
+                vertices,
+                friction: friction(&format!("{pp}.friction"), mu)?,
+            }
+        }
     })
 }

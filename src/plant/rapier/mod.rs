@@ -400,6 +400,16 @@ impl RapierPlant {
         self.hooks.ground.patches = patches;
     }
 
+    /// The friction patches, to change in place (takes effect next step).
+    pub fn patches_mut(&mut self) -> &mut Vec<Patch> {
+        &mut self.hooks.ground.patches
+    }
+
+    /// The motor torque limits in force now, N·m `[left, right]`.
+    pub fn torque_limits(&self) -> [f64; 2] {
+        self.torque_limit
+    }
+
     /// Replaces the grid friction map of the ground (takes effect next step).
     pub fn set_friction_grid(&mut self, grid: Option<FrictionGrid>) {
         self.hooks.ground.grid = grid;
@@ -815,6 +825,10 @@ impl Plant for RapierPlant {
             v: cmd.v * k,
             w: cmd.w * k,
         }
+    }
+
+    fn as_rapier_mut(&mut self) -> Option<&mut RapierPlant> {
+        Some(self)
     }
 
     fn truth(&self) -> Truth {
