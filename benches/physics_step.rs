@@ -69,6 +69,36 @@ fn closed_loop(c: &mut Criterion) {
     let mut g = c.benchmark_group("physics");
     let mut sim = Simulation::new(&world).expect("runs");
     g.bench_function("closed_loop_step", |b| b.iter(|| black_box(sim.tick(None))));
+    // The same loop with the injection layer busy: a friction-scale ramp, a body
+    // force, a command fault, sensor noise and a dropout chance, all active.
+    let mut v2 = v.clone();
+    v2["disturbances"] = serde_json::json!([
+        {"type": "friction_scale", "scale": {"type": "ramp", "start": 0.0, "end": 1e4, "from": 1.0, "to": 0.9}},
+        {"type": "force", "frame": "body", "fx": {"type": "constant", "value": 0.5}, "fy": {"type": "sine", "amplitude": 1.0, "omega": 1.0}},
+        {"type": "command_fault", "v_gain": 0.99},
+        {"type": "sensor_noise", "position": 0.001, "heading": 0.0005, "velocity": 0.002, "yaw_rate": 0.001},
+        {"type": "sensor_dropout", "probability": 0.01}
+    ]);
+    let disturbed = parse_world(&v2.to_string(), "physics-circle-dry-disturbed").expect("valid");
+    let mut sim2 = Simulation::new(&disturbed).expect("runs");
+    g.bench_function("closed_loop_step_disturbed", |b| {
+        b.iter(|| black_box(sim2.tick(None)))
+    });
+    // The layer's own cost: the same five disturbances at zero magnitude (scale 1,
+    // no force, gain 1, σ = 0, no dropout), so the physics is that of the plain loop.
+    let mut v3 = v.clone();
+    v3["disturbances"] = serde_json::json!([
+        {"type": "friction_scale", "scale": {"type": "ramp", "start": 0.0, "end": 1e4, "from": 1.0, "to": 1.0}},
+        {"type": "force", "frame": "body", "fx": {"type": "constant", "value": 0.0}, "fy": {"type": "sine", "amplitude": 0.0, "omega": 1.0}},
+        {"type": "command_fault", "v_gain": 1.0},
+        {"type": "sensor_noise"},
+        {"type": "sensor_dropout", "probability": 0.0}
+    ]);
+    let null = parse_world(&v3.to_string(), "physics-circle-dry-null").expect("valid");
+    let mut sim3 = Simulation::new(&null).expect("runs");
+    g.bench_function("closed_loop_step_null_disturbances", |b| {
+        b.iter(|| black_box(sim3.tick(None)))
+    });
     let PlantSpec::Rapier(cfg) = &world.plant else {
         unreachable!("a physics world")
     };
