@@ -12,6 +12,7 @@
 //! World files ([`world`]) are parsed raw, validated once and resolved into the
 //! types these modules run on.
 
+pub mod compare;
 pub mod controller;
 pub mod disturbance;
 pub mod math;
@@ -22,4 +23,5 @@ pub mod reference;
 pub mod rng;
 pub mod signal;
 pub mod sim;
+pub mod sweep;
 pub mod world;

@@ -25,7 +25,7 @@ enum Command {
     /// Run a world and write trace.csv, summary.json and SVG plots.
     Run {
         /// A world file, or the name of a built-in world (see `skidpad worlds`).
-        /// Default: the built-in paper world.
+        /// Default: the built-in `physics-paper` world (the paper's Section 4 run on the rapier robot).
         world: Option<String>,
         /// Output folder. Default: out/<world name>.
         #[arg(long, short)]
@@ -47,6 +47,27 @@ enum Command {
     Schema,
     /// List the built-in worlds.
     Worlds,
+    /// Run a world on both plants (the world's and its twin) and compare:
+    /// metrics side by side, divergence over time, and how far eq. (6)
+    /// replayed with the physics run's slip and commands drifts from the
+    /// physics. A physics world's twin is the kinematic model with zero slip;
+    /// a kinematic world's twin is the default rapier robot on ground of
+    /// friction 1. Exit 3 if either run stopped early.
+    Compare {
+        /// A world file, or the name of a built-in world (see `skidpad worlds`).
+        world: String,
+        /// Output folder. Default: out/<world name>-compare.
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Skip the SVG plots.
+        #[arg(long)]
+        no_plots: bool,
+    },
+    /// Run a world over a grid of parameter values and variants (in parallel,
+    /// resumable, shardable): writes sweep.csv, sweep.json and SVG plots.
+    Sweep(skidpad::sweep::cli::SweepArgs),
+    /// Join the output folders of `sweep --shard K/N` runs into the full table.
+    Merge(skidpad::sweep::cli::MergeArgs),
 }
 
 /// A failure with its exit code.
@@ -87,6 +108,13 @@ fn run(cli: Cli) -> Result<u8, Failure> {
             quiet,
         } => cmd_run(world.as_deref(), out, no_plots, quiet),
         Command::Validate { files } => Ok(cmd_validate(&files)),
+        Command::Compare {
+            world,
+            out,
+            no_plots,
+        } => cmd_compare(&world, out, no_plots),
+        Command::Sweep(args) => skidpad::sweep::cli::sweep(&args).map_err(sweep_failure),
+        Command::Merge(args) => skidpad::sweep::cli::merge(&args).map_err(sweep_failure),
         Command::Schema => {
             println!("{}", world::schema_json());
             Ok(0)
@@ -103,6 +131,14 @@ fn run(cli: Cli) -> Result<u8, Failure> {
             }
             Ok(0)
         }
+    }
+}
+
+/// A sweep or merge error with its exit code (2 for bad input, 1 for I/O).
+fn sweep_failure(e: skidpad::sweep::SweepError) -> Failure {
+    Failure {
+        code: e.exit_code(),
+        error: e.into(),
     }
 }
 
@@ -166,6 +202,17 @@ fn cmd_run(
         return Ok(3);
     }
     Ok(0)
+}
+
+fn cmd_compare(spec: &str, out: Option<PathBuf>, no_plots: bool) -> Result<u8, Failure> {
+    let world = load(spec)?;
+    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(format!("{}-compare", world.name)));
+    let cmp = skidpad::compare::compare_world(&world, &skidpad::compare::CompareOptions::default())
+        .with_context(|| format!("comparing world {}", world.name))?;
+    skidpad::compare::write_all(&dir, &cmp, !no_plots)?;
+    print!("{}", skidpad::compare::comparison_table(&cmp));
+    println!("wrote {}", dir.display());
+    Ok(if cmp.stopped() { 3 } else { 0 })
 }
 
 fn write_plots(dir: &Path, trace: &skidpad::sim::Trace, s: &skidpad::sim::Summary) -> Result<()> {

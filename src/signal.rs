@@ -48,6 +48,35 @@ pub enum Signal {
         #[serde(skip)]
         components: [(f64, f64); NOISE_COMPONENTS],
     },
+    /// Samples `values[i]` at `t0 + i·dt`, interpolated between samples
+    /// (replays of recorded data). Before the first sample and after the last
+    /// the end value is held (derivative 0). An empty signal is 0. The samples
+    /// are not serialised (they can be a whole trace column).
+    Sampled {
+        /// Time of the first sample, s.
+        t0: f64,
+        /// Sample spacing, s (> 0).
+        dt: f64,
+        /// Interpolation between samples.
+        interpolation: Interpolation,
+        /// The samples.
+        #[serde(skip)]
+        values: Vec<f64>,
+    },
+}
+
+/// How a [`Signal::Sampled`] fills the time between samples.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Interpolation {
+    /// Straight lines: error `dt²/8 · max|f''|`, derivative piecewise constant.
+    Linear,
+    /// Cubic Hermite with central-difference slopes (Catmull–Rom; one-sided
+    /// three-point slopes at the ends): passes through every sample, continuous
+    /// derivative, error `O(dt⁴ f'''')` between interior samples (derivative
+    /// `O(dt² f''')`). At a midpoint it is the four-point formula
+    /// `(−f₀ + 9f₁ + 9f₂ − f₃)/16`.
+    Cubic,
 }
 
 impl Signal {
@@ -71,6 +100,16 @@ impl Signal {
             bandwidth,
             seed,
             components,
+        }
+    }
+
+    /// A sampled signal: `values[i]` at `t0 + i·dt`.
+    pub fn sampled(t0: f64, dt: f64, interpolation: Interpolation, values: Vec<f64>) -> Self {
+        Signal::Sampled {
+            t0,
+            dt,
+            interpolation,
+            values,
         }
     }
 
@@ -127,6 +166,12 @@ impl Signal {
                     .map(|(w, ph)| a * (w * t + ph).sin())
                     .sum()
             }
+            Signal::Sampled {
+                t0,
+                dt,
+                interpolation,
+                values,
+            } => sampled(*t0, *dt, *interpolation, values, t).0,
         }
     }
 
@@ -171,6 +216,12 @@ impl Signal {
                     .map(|(w, ph)| a * w * (w * t + ph).cos())
                     .sum()
             }
+            Signal::Sampled {
+                t0,
+                dt,
+                interpolation,
+                values,
+            } => sampled(*t0, *dt, *interpolation, values, t).1,
         }
     }
 
@@ -189,7 +240,59 @@ impl Signal {
         match self {
             Signal::Constant { value } => *value == 0.0,
             Signal::Sum { terms } => terms.iter().all(Signal::is_zero),
+            Signal::Sampled { values, .. } => values.iter().all(|v| *v == 0.0),
             _ => false,
+        }
+    }
+}
+
+/// Value and time derivative of a [`Signal::Sampled`] at `t`.
+fn sampled(t0: f64, dt: f64, interpolation: Interpolation, p: &[f64], t: f64) -> (f64, f64) {
+    let n = p.len();
+    if n == 0 {
+        return (0.0, 0.0);
+    }
+    let s = (t - t0) / dt;
+    // Hold the ends (and answer something finite for a bad dt or t).
+    if n == 1 || s.is_nan() || s <= 0.0 {
+        return (p[0], 0.0);
+    }
+    let last = (n - 1) as f64;
+    if s >= last {
+        return (p[n - 1], 0.0);
+    }
+    let i = (s.floor() as usize).min(n - 2);
+    let u = s - i as f64;
+    let (a, b) = (p[i], p[i + 1]);
+    match interpolation {
+        Interpolation::Linear => (a + (b - a) * u, (b - a) / dt),
+        Interpolation::Cubic => {
+            // Slopes per sample: central differences; at the ends the
+            // one-sided three-point formula (second order, like the centre).
+            let m0 = if i > 0 {
+                0.5 * (b - p[i - 1])
+            } else if n >= 3 {
+                0.5 * (-3.0 * a + 4.0 * b - p[2])
+            } else {
+                b - a
+            };
+            let m1 = if i + 2 < n {
+                0.5 * (p[i + 2] - a)
+            } else if n >= 3 {
+                0.5 * (3.0 * b - 4.0 * a + p[i - 1])
+            } else {
+                b - a
+            };
+            let (u2, u3) = (u * u, u * u * u);
+            let value = (2.0 * u3 - 3.0 * u2 + 1.0) * a
+                + (u3 - 2.0 * u2 + u) * m0
+                + (-2.0 * u3 + 3.0 * u2) * b
+                + (u3 - u2) * m1;
+            let slope = (6.0 * u2 - 6.0 * u) * a
+                + (3.0 * u2 - 4.0 * u + 1.0) * m0
+                + (-6.0 * u2 + 6.0 * u) * b
+                + (3.0 * u2 - 2.0 * u) * m1;
+            (value, slope / dt)
         }
     }
 }
@@ -247,6 +350,62 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn sampled_signal_interpolates_its_samples_and_their_derivative() {
+        let f = |t: f64| 0.4 * (10.0 * t).cos() + 0.3 * t;
+        let df = |t: f64| -4.0 * (10.0 * t).sin() + 0.3;
+        let (t0, h) = (0.25, 1e-3);
+        let values: Vec<f64> = (0..2001).map(|i| f(t0 + i as f64 * h)).collect();
+        let lin = Signal::sampled(t0, h, Interpolation::Linear, values.clone());
+        let cub = Signal::sampled(t0, h, Interpolation::Cubic, values);
+        // exact at the samples
+        for i in [0, 1, 7, 1000, 2000] {
+            let t = t0 + i as f64 * h;
+            assert!((lin.value(t) - f(t)).abs() < 1e-14, "{i}");
+            assert!((cub.value(t) - f(t)).abs() < 1e-14, "{i}");
+        }
+        // between samples: value linear O(h²), cubic O(h⁴) in the interior
+        let (mut e_lin, mut e_cub, mut e_dcub) = (0.0f64, 0.0f64, 0.0f64);
+        for i in 1..1999 {
+            let t = t0 + (i as f64 + 0.5) * h;
+            e_lin = e_lin.max((lin.value(t) - f(t)).abs());
+            e_cub = e_cub.max((cub.value(t) - f(t)).abs());
+            e_dcub = e_dcub.max((cub.derivative(t) - df(t)).abs());
+            let fd = |s: &Signal| (s.value(t + 1e-7) - s.value(t - 1e-7)) / 2e-7;
+            assert!((lin.derivative(t) - fd(&lin)).abs() < 1e-5);
+            assert!((cub.derivative(t) - fd(&cub)).abs() < 1e-5);
+        }
+        assert!(e_lin < 40.0 * h * h / 8.0 * 1.01 && e_lin > 1e-6, "{e_lin}");
+        assert!(e_cub < 1e-10, "{e_cub}");
+        // the derivative is second order: h² max|f'''| / 6 = 6.7e-5 here
+        assert!(e_dcub < 400.0 * h * h / 6.0, "{e_dcub}");
+        // the end segments are third order (one-sided three-point slopes):
+        // about h³ max|f'''| / 24 = 1.7e-8 here, against 5e-6 for the linear
+        for t in [t0 + 0.5 * h, t0 + 1999.5 * h] {
+            let e = (cub.value(t) - f(t)).abs();
+            assert!(e < 400.0 * h * h * h / 24.0 * 1.5, "{t}: {e}");
+        }
+        // ends are held
+        assert_eq!(cub.value(0.0), f(t0));
+        assert_eq!(cub.derivative(0.0), 0.0);
+        assert_eq!(cub.value(99.0), f(t0 + 2000.0 * h));
+        assert!(!cub.has_jump() && !cub.is_zero());
+        // degenerate inputs answer without panicking
+        assert_eq!(
+            Signal::sampled(0.0, 1.0, Interpolation::Cubic, vec![]).value(3.0),
+            0.0
+        );
+        assert_eq!(
+            Signal::sampled(0.0, 1.0, Interpolation::Cubic, vec![2.0]).value(3.0),
+            2.0
+        );
+        assert_eq!(
+            Signal::sampled(0.0, 0.0, Interpolation::Cubic, vec![1.0, 2.0]).value(0.0),
+            1.0
+        );
+        assert!(Signal::sampled(0.0, 1.0, Interpolation::Linear, vec![0.0; 3]).is_zero());
     }
 
     #[test]

@@ -39,6 +39,22 @@ pub const BUILTIN: &[(&str, &str)] = &[
         "physics-side-slope",
         include_str!("../../worlds/physics-side-slope.json"),
     ),
+    (
+        "physics-friction-ramp",
+        include_str!("../../worlds/physics-friction-ramp.json"),
+    ),
+    (
+        "physics-push",
+        include_str!("../../worlds/physics-push.json"),
+    ),
+    (
+        "physics-sensor-noise",
+        include_str!("../../worlds/physics-sensor-noise.json"),
+    ),
+    (
+        "physics-motor-fault",
+        include_str!("../../worlds/physics-motor-fault.json"),
+    ),
 ];
 
 /// The world `skidpad run` runs when given none.

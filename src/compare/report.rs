@@ -1,0 +1,345 @@
+//! Exporters of a [`Comparison`]: a text table, `compare.json`, `compare.csv`
+//! and four SVG charts; [`write_all`] puts them on disk with both traces.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::{CompareError, Comparison, Source};
+use crate::output::plot::{Panel, PlotError, Series, render};
+use crate::output::{ensure_dir, summary_json, trace_csv, write_atomic};
+use crate::sim::Trace;
+
+/// `compare.json`: the [`super::Report`] as pretty JSON (non-finite numbers
+/// become `null`).
+pub fn comparison_json(c: &Comparison) -> Vec<u8> {
+    let mut v = serde_json::to_vec_pretty(&c.report).expect("a report always serialises");
+    v.push(b'\n');
+    v
+}
+
+/// `compare.csv`: the columns of [`super::SERIES_COLUMNS`], one row per step.
+pub fn comparison_csv(c: &Comparison) -> Vec<u8> {
+    trace_csv(&c.series)
+}
+
+fn num(v: Option<f64>) -> String {
+    match v {
+        Some(x) => format!("{x:.4}"),
+        None => "—".to_string(),
+    }
+}
+
+fn sci(v: f64) -> String {
+    format!("{v:.3e}")
+}
+
+fn at(v: Option<f64>) -> String {
+    v.map_or("never".to_string(), |t| format!("t = {t:.3} s"))
+}
+
+/// A readable table of a comparison.
+pub fn comparison_table(c: &Comparison) -> String {
+    let r = &c.report;
+    let mut o = String::new();
+    let twin = match r.source {
+        Source::Physics => "its kinematic twin (eq. 6, zero slip and skid)",
+        Source::Kinematic => "its rapier twin (default robot, ground friction 1)",
+    };
+    let _ = writeln!(
+        o,
+        "compare {}: {} vs {twin}; {} s at dt = {} s",
+        r.world,
+        match r.source {
+            Source::Physics => "the world's rapier plant",
+            Source::Kinematic => "the world's kinematic plant",
+        },
+        r.duration,
+        r.dt
+    );
+    for (name, out) in [
+        ("physics", &r.outcome.physics),
+        ("kinematic", &r.outcome.kinematic),
+    ] {
+        match &out.stopped {
+            None => {
+                let _ = writeln!(o, "{name:<9} completed: {} steps", out.steps);
+            }
+            Some(s) => {
+                let _ = writeln!(o, "{name:<9} STOPPED at t = {:.3} s: {}", s.t, s.reason);
+            }
+        }
+    }
+    let _ = writeln!(o);
+    let _ = writeln!(
+        o,
+        "{:<24} {:>6} {:>11} {:>11} {:>11}",
+        "metric", "unit", "physics", "kinematic", "difference"
+    );
+    for m in &r.metrics {
+        let _ = writeln!(
+            o,
+            "{:<24} {:>6} {:>11} {:>11} {:>11}",
+            m.name,
+            m.unit,
+            num(m.physics),
+            num(m.kinematic),
+            m.difference.map_or("—".to_string(), |d| format!("{d:+.4}"))
+        );
+    }
+    let d = &r.divergence;
+    let _ = writeln!(o);
+    let _ = writeln!(o, "divergence of the two runs ({} common rows):", d.rows);
+    if let Some(p) = &d.position {
+        let _ = writeln!(
+            o,
+            "  distance of P: max {:.4} m at t = {:.3} s, rms {:.4} m, end {:.4} m",
+            p.max, p.max_at, p.rms, p.end
+        );
+    }
+    if let Some(h) = &d.heading {
+        let _ = writeln!(
+            o,
+            "  heading difference: max {:.4} rad at t = {:.3} s, rms {:.4} rad, end {:+.4} rad",
+            h.max, h.max_at, h.rms, h.end
+        );
+    }
+    for f in &d.first_exceeds {
+        let _ = writeln!(o, "  distance first exceeds {} m: {}", f.threshold, at(f.t));
+    }
+    let m = &r.mismatch;
+    let _ = writeln!(o);
+    let _ = writeln!(
+        o,
+        "model mismatch: the physics run's slip and commands replayed open loop into eq. (6),"
+    );
+    let _ = writeln!(
+        o,
+        "from the physics pose at window starts every {} s; drift at the window end:",
+        m.window_spacing
+    );
+    let _ = writeln!(
+        o,
+        "{:>8} {:>6} {:>10} {:>10} {:>9} {:>11} {:>11} {:>9}",
+        "window", "starts", "pos mean", "pos max", "at", "head mean", "head max", "at"
+    );
+    for w in &m.windows {
+        match (&w.position, &w.heading) {
+            (Some(p), Some(h)) => {
+                let _ = writeln!(
+                    o,
+                    "{:>6} s {:>6} {:>8} m {:>8} m {:>7.2} s {:>7} rad {:>7} rad {:>7.2} s",
+                    w.length,
+                    w.count,
+                    sci(p.mean),
+                    sci(p.max),
+                    p.max_at,
+                    sci(h.mean),
+                    sci(h.max),
+                    h.max_at
+                );
+            }
+            _ => {
+                let _ = writeln!(
+                    o,
+                    "{:>6} s {:>6}  (no window fits in the run)",
+                    w.length, w.count
+                );
+            }
+        }
+    }
+    let s = &m.self_check;
+    let _ = writeln!(
+        o,
+        "replay check (kinematic run into the kinematic plant, {} windows): max drift {} m, {} rad",
+        s.windows,
+        sci(s.position_max),
+        sci(s.heading_max)
+    );
+    o
+}
+
+fn col(trace: &Trace, name: &str) -> Result<Vec<f64>, PlotError> {
+    trace.column(name).ok_or_else(|| PlotError::MissingColumn {
+        name: name.to_string(),
+    })
+}
+
+fn zip(a: &[f64], b: &[f64]) -> Vec<(f64, f64)> {
+    a.iter().copied().zip(b.iter().copied()).collect()
+}
+
+fn line(name: &str, points: Vec<(f64, f64)>, dashed: bool) -> Series {
+    Series {
+        name: name.to_string(),
+        points,
+        dashed,
+    }
+}
+
+fn time_panel(title: &str, y_label: &str, x_label: &str, series: Vec<Series>) -> Panel {
+    Panel {
+        title: title.to_string(),
+        x_label: x_label.to_string(),
+        y_label: y_label.to_string(),
+        series,
+        ..Panel::default()
+    }
+}
+
+/// The four charts of a comparison, as `(file name, SVG)`:
+/// `compare_paths.svg` (both paths of P and the reference, equal aspect),
+/// `compare_errors.svg` (x_e, y_e, θ_e of both runs), `compare_divergence.svg`
+/// (distance and heading difference over time, first threshold crossings
+/// marked) and `mismatch.svg` (replay drift against window start, one line per
+/// window length).
+///
+/// # Errors
+/// [`PlotError`] if a column is missing or plotters fails.
+pub fn plots(c: &Comparison) -> Result<Vec<(&'static str, String)>, PlotError> {
+    let s = &c.series;
+    let t = col(s, "t")?;
+    let (pt, kt) = (&c.physics.output.trace, &c.kinematic.output.trace);
+    let mut out = Vec::new();
+
+    let paths = Panel {
+        title: "Paths of P".to_string(),
+        x_label: "x [m]".to_string(),
+        y_label: "y [m]".to_string(),
+        series: vec![
+            line("reference", zip(&col(s, "x_d")?, &col(s, "y_d")?), true),
+            line(
+                "physics",
+                zip(&col(s, "x_physics")?, &col(s, "y_physics")?),
+                false,
+            ),
+            line(
+                "kinematic",
+                zip(&col(s, "x_kinematic")?, &col(s, "y_kinematic")?),
+                false,
+            ),
+        ],
+        equal_aspect: true,
+        ..Panel::default()
+    };
+    out.push((
+        "compare_paths.svg",
+        render(
+            &format!("{}: physics and kinematic paths", c.report.world),
+            &[paths],
+        )?,
+    ));
+
+    let mut panels = Vec::new();
+    for (name, title, unit) in [
+        ("x_e", "Longitudinal error x_e", "x_e [m]"),
+        ("y_e", "Lateral error y_e", "y_e [m]"),
+        ("theta_e", "Heading error θ_e", "θ_e [rad]"),
+    ] {
+        panels.push(time_panel(
+            title,
+            unit,
+            "t [s]",
+            vec![
+                line("physics", zip(&col(pt, "t")?, &col(pt, name)?), false),
+                line("kinematic", zip(&col(kt, "t")?, &col(kt, name)?), false),
+            ],
+        ));
+    }
+    out.push((
+        "compare_errors.svg",
+        render("Tracking errors on both plants", &panels)?,
+    ));
+
+    let mut dist = time_panel(
+        "Distance between the two runs' P",
+        "distance [m]",
+        "t [s]",
+        vec![line(
+            "|P_physics − P_kinematic|",
+            zip(&t, &col(s, "distance")?),
+            false,
+        )],
+    );
+    for f in &c.report.divergence.first_exceeds {
+        if let Some(at) = f.t {
+            dist.vlines.push((at, format!("> {} m", f.threshold)));
+        }
+    }
+    let head = time_panel(
+        "Heading difference",
+        "θ_physics − θ_kinematic [rad]",
+        "t [s]",
+        vec![line(
+            "heading difference",
+            zip(&t, &col(s, "heading_difference")?),
+            false,
+        )],
+    );
+    out.push((
+        "compare_divergence.svg",
+        render(
+            "Divergence of the physics run from the kinematic run",
+            &[dist, head],
+        )?,
+    ));
+
+    let windows = &c.report.mismatch.windows;
+    let drift = |f: fn(&super::WindowDrift) -> f64| -> Vec<Series> {
+        windows
+            .iter()
+            .map(|w| {
+                line(
+                    &format!("{} s window", w.length),
+                    w.windows.iter().map(|d| (d.start, f(d))).collect(),
+                    false,
+                )
+            })
+            .collect()
+    };
+    let pos = time_panel(
+        "Position drift of the eq. (6) replay at the window end",
+        "drift [m]",
+        "window start [s]",
+        drift(|d| d.position),
+    );
+    let hd = time_panel(
+        "Heading drift of the eq. (6) replay at the window end",
+        "drift [rad]",
+        "window start [s]",
+        drift(|d| d.heading),
+    );
+    out.push((
+        "mismatch.svg",
+        render(
+            "Model mismatch: physics slip and commands replayed into eq. (6)",
+            &[pos, hd],
+        )?,
+    ));
+    Ok(out)
+}
+
+/// Writes every output of a comparison under `dir`, each file atomically:
+/// `compare.json`, `compare.csv`, `physics/trace.csv`, `physics/summary.json`,
+/// `kinematic/trace.csv`, `kinematic/summary.json` and, with `with_plots`, the
+/// charts of [`plots`].
+///
+/// # Errors
+/// [`CompareError::Output`] on a file system error, [`CompareError::Plot`] if a
+/// chart cannot be drawn.
+pub fn write_all(dir: &Path, c: &Comparison, with_plots: bool) -> Result<(), CompareError> {
+    ensure_dir(dir)?;
+    write_atomic(&dir.join("compare.json"), &comparison_json(c))?;
+    write_atomic(&dir.join("compare.csv"), &comparison_csv(c))?;
+    for (name, run) in [("physics", &c.physics), ("kinematic", &c.kinematic)] {
+        let sub = dir.join(name);
+        ensure_dir(&sub)?;
+        write_atomic(&sub.join("trace.csv"), &trace_csv(&run.output.trace))?;
+        write_atomic(&sub.join("summary.json"), &summary_json(&run.summary))?;
+    }
+    if with_plots {
+        for (name, svg) in plots(c)? {
+            write_atomic(&dir.join(name), svg.as_bytes())?;
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,133 @@
+//! Parameter sweeps: one world run over a grid of field values and variants,
+//! in parallel, resumable and shardable, scored into one table.
+//!
+//! A sweep works on the world's raw JSON. Each run's world is built in this
+//! order, then parsed and validated like any world file
+//! ([`crate::world::parse_world`]), so a bad value is that run's error, not a
+//! failure of the sweep:
+//!
+//! 1. the base world (a file, or a built-in name);
+//! 2. the fixed overrides `set`, in order;
+//! 3. the variant's JSON merge patch ([`path::merge_patch`]; RFC 7386, except
+//!    that an object naming a different `type` replaces instead of merging);
+//! 4. the swept parameters, each a field path ([`path::set_path`]:
+//!    `plant.ground.friction`, `controller.t_c03`,
+//!    `plant.ground.patches[0].friction`).
+//!
+//! Runs are numbered in grid order: variants outermost, then the parameters
+//! in the order given, the last one fastest. Results never depend on the
+//! number of threads or on which run finished first.
+//!
+//! # Values (SPEC)
+//! - a range `0.05..1.0x20`: 20 evenly spaced values, both ends included
+//!   (integers when both ends are written as integers and all values are whole);
+//! - a list `0.1,0.4,0.9` or `paper,point`: numbers, `true`/`false`/`null`,
+//!   anything else as text;
+//! - random draws `rand(0.05,1.0)x50`: 50 values uniform in `[0.05, 1.0)`
+//!   from `Rng::new(seed, fnv1a(path))` ([`crate::rng::Rng`]).
+//!
+//! # Sweep file
+//! ```json
+//! {
+//!   "name": "friction",
+//!   "description": "free text",
+//!   "world": "../physics-circle-dry.json",
+//!   "seed": 0,
+//!   "set": { "duration": 8.0 },
+//!   "variants": {
+//!     "paper": { "controller": { "type": "paper" } },
+//!     "point": { "controller": { "type": "point", "t_c": 1.0 } }
+//!   },
+//!   "vary": { "plant.ground.friction": "0.05..1.0x20" },
+//!   "thresholds": { "tracked_y_e": 0.05, "tracked_theta_e": 0.05, "degraded_y_e": 0.5 }
+//! }
+//! ```
+//! - `world` (required): a path relative to the sweep file, or a built-in name.
+//! - `name`: default the file stem. `description`, `$schema`: ignored.
+//! - `seed`: seed of the `rand(…)` draws; default 0 (the worlds keep their own seeds).
+//! - `set`: fixed overrides `{path: value}`, applied in file order.
+//! - `variants`: `{name: merge patch}` in file order; default one variant, `base`.
+//! - `vary`: `{path: SPEC string or JSON list of values}` in file order.
+//! - `thresholds`: see [`Thresholds`]; every field optional.
+//!
+//! Unknown fields are refused. Command-line `--set`/`--vary` add to the file's.
+//!
+//! # Outcomes
+//! From the run's tail (the world's `metrics.tail_start`, by default T05 on):
+//! `tracked` when tail `max |y_e| ≤ tracked_y_e` (0.05 m) and tail
+//! `max |θ_e − target| ≤ tracked_theta_e` (0.05 rad; the target is 0, or the
+//! crab angle for the point law); else `degraded` when tail `max |y_e| ≤
+//! degraded_y_e` (0.5 m); else `lost`; `diverged` when the run stopped early
+//! or could not run (its error is in the row).
+//!
+//! # Output folder
+//! `sweep.csv` and `sweep.json` ([`SweepTable`]), the plots
+//! ([`plots::sweep_plots`]; whole sweeps only) and the journal
+//! `runs/NNNNN.json` ([`RunRecord`]), keyed by run index and the hash of the
+//! run's world. A rerun reuses entries whose hash matches and runs the rest;
+//! a shard (`index % N == K − 1`) writes only its rows; [`merge`] joins shard
+//! folders into the table the unsplit sweep would have written, byte for byte.
+
+pub mod cli;
+mod def;
+mod exec;
+pub mod path;
+pub mod plots;
+mod record;
+pub mod spec;
+mod table;
+
+pub use def::{Axis, BASE_VARIANT, Plan, PlannedRun, Sweep, is_sweep_file, load_world_value};
+pub use exec::{Progress, RunOptions, SweepReport, journal_path, merge, run_sweep};
+pub use record::{Outcome, RunMetrics, RunRecord, execute, record_bytes};
+pub use spec::{Spec, SpecError, parse_spec};
+pub use table::{
+    Counts, METRIC_COLUMNS, Row, Shard, SweepTable, TableHead, Thresholds, table_csv, table_json,
+    table_text,
+};
+
+use crate::output::OutputError;
+use crate::output::plot::PlotError;
+
+/// Why a sweep or a merge could not be done. A run that fails is not one of
+/// these: it is a row with its error text.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SweepError {
+    /// A world or sweep file that cannot be read or does not fit the format.
+    #[error("{origin}: {message}")]
+    Input {
+        /// File path, built-in name or flag.
+        origin: String,
+        /// What is wrong and how to fix it.
+        message: String,
+    },
+    /// Shards that cannot be merged.
+    #[error("merge: {message}")]
+    Merge {
+        /// What is wrong (different sweeps, missing runs).
+        message: String,
+    },
+    /// The thread pool could not start.
+    #[error("cannot start the thread pool: {message}")]
+    Threads {
+        /// rayon's message.
+        message: String,
+    },
+    /// Writing the outputs failed.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// A plot could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+}
+
+impl SweepError {
+    /// The `skidpad` exit code: 2 for bad input (a usage error), 1 otherwise.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            SweepError::Input { .. } | SweepError::Merge { .. } => 2,
+            _ => 1,
+        }
+    }
+}
