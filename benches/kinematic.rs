@@ -11,7 +11,13 @@
 //!   written as CSV to a file (atomic write): the full cost of `run` output.
 //!
 //! History (shared 2-core machine, `cargo bench --bench kinematic`):
-//! - first version: see the issue note; the ratios are what counts.
+//! - first version: closed_loop_step 255 ns, paper_world_silent 3.24 ms,
+//!   paper_world_trace 42.6 ms (13×, Display formatting and fsync).
+//! - disturbances cached per step, Ryū formatting, no fsync: closed_loop_step
+//!   188 ns, paper_world_silent 2.46 ms, paper_world_recorded 3.31 ms,
+//!   trace_csv_bytes 8.00 ms, paper_world_trace 18.95 ms (7.7× silent).
+//! - with the disturbance layer (one quiet run): 218 ns (4.6 M steps/s),
+//!   2.87 ms, 3.77 ms, 8.89 ms, 20.7 ms (7.2× silent).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use skidpad::output::{trace_csv, write_atomic};

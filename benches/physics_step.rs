@@ -5,7 +5,8 @@
 //! nothing else. One iteration = one `Plant::step`.
 //! `physics/step_with_knobs`: the same with every disturbance knob engaged
 //! (friction scale, external force, a friction patch), to bound their cost.
-//! `physics/closed_loop_step` and `physics/same_robot_raw_step`: see [`closed_loop`].
+//! `physics/closed_loop_step` and `physics/same_robot_raw_step`: see [`closed_loop`];
+//! `physics/injection_layer_only`: see [`injection_layer`].
 //!
 //! History (shared 2-core machine, `cargo bench --bench physics_step`,
 //! rapier3d 0.36.1, Coulomb friction, 4 solver iterations):
@@ -16,6 +17,13 @@
 //! - closed loop added (same run): raw_step 7.20 µs, step_with_knobs 7.72 µs,
 //!   closed_loop_step 9.42 µs (106k steps/s), same_robot_raw_step 8.01 µs:
 //!   closed loop / raw = 1.18.
+//! - injection layer (quiet machine, one `cargo bench` run): raw_step 7.27 µs,
+//!   closed_loop_step 7.88 µs (127k steps/s), same_robot_raw_step 7.18 µs
+//!   (closed / raw = 1.10); closed_loop_step_null_disturbances 8.65 µs and
+//!   closed_loop_step_disturbed 8.38 µs, but reruns scattered by ±25 % on this
+//!   shared host. The layer's own work, measured alone:
+//!   injection_layer_only 207–212 ns against raw_step 7.40–7.77 µs in the same
+//!   runs: 2.8 % of a physics step.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use skidpad::plant::rapier::{Patch, RapierPlant};
@@ -111,5 +119,71 @@ fn closed_loop(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, raw_step, closed_loop);
+/// `physics/injection_layer_only`: the layer's own work for one plant step,
+/// without the step: `before_step` (friction scale, body force, …), `actuate`
+/// (a command fault) and `sense` (noise on six channels, a dropout draw) on the
+/// default robot with the five disturbances of `closed_loop_step_disturbed`.
+/// Its ratio to `physics/raw_step` is the layer's share of a physics step.
+fn injection_layer(c: &mut Criterion) {
+    use skidpad::disturbance::{Disturbance, Frame, Injector, Wheel, Window};
+    use skidpad::signal::Signal;
+    let always = Window {
+        from: 0.0,
+        until: f64::INFINITY,
+    };
+    let items = vec![
+        Disturbance::FrictionScale {
+            wheel: Wheel::Both,
+            scale: Signal::Ramp {
+                start: 0.0,
+                end: 1e4,
+                from: 1.0,
+                to: 0.9,
+            },
+        },
+        Disturbance::Force {
+            frame: Frame::Body,
+            fx: Signal::constant(0.5),
+            fy: Signal::Sine {
+                amplitude: 1.0,
+                omega: 1.0,
+                phase: 0.0,
+                offset: 0.0,
+            },
+        },
+        Disturbance::CommandFault {
+            window: always,
+            v_gain: 0.99,
+            v_offset: 0.0,
+            w_gain: 1.0,
+            w_offset: 0.0,
+        },
+        Disturbance::SensorNoise {
+            window: always,
+            sigma: [0.001, 0.001, 0.0005, 0.002, 0.002, 0.001],
+        },
+        Disturbance::SensorDropout {
+            window: always,
+            probability: 0.01,
+        },
+    ];
+    let mut inj = Injector::new(items, 0);
+    let mut p =
+        RapierPlant::default_robot(1.0, 0.1, [0.0, 0.0, 0.0]).expect("default robot builds");
+    let mut g = c.benchmark_group("physics");
+    let mut k = 0u64;
+    g.bench_function("injection_layer_only", |b| {
+        b.iter(|| {
+            let t = k as f64 * DT;
+            k += 1;
+            let heading = p.measure().theta;
+            inj.before_step(t, DT, heading, &mut p);
+            let c = inj.actuate(t, black_box(Command { v: 1.0, w: 0.5 }));
+            black_box((c, inj.sense(t, p.measure())))
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, raw_step, closed_loop, injection_layer);
 criterion_main!(benches);
