@@ -21,6 +21,10 @@
 //!   On a machine with a free second core expect ≈ 1.9–2.0; below that, the
 //!   other core was busy. One 12 s physics run of `worlds/sweeps/friction.json`
 //!   costs ≈ 0.11 s (12 000 steps at ≈ 90k steps/s, summarize included).
+//! - quiet machine (load < 1.3), two `cargo bench` runs: sweep_runs 99.5 → 181.7
+//!   runs/s (1.83×) and 87.2 → 172.7 runs/s (1.98×); sweep_steps 99.0k → 175.1k
+//!   steps/s (1.77×) and 96.6k → 169k steps/s (1.75×). Same work in both groups:
+//!   the spread of the ratio (1.75–1.98) is this host's noise.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use rayon::prelude::*;
