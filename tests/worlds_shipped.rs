@@ -85,7 +85,7 @@ proptest! {
                 if w.steps() <= 200_000 {
                     if let Ok(sim) = skidpad::sim::Simulation::new(&w) {
                         let out = sim.run();
-                        prop_assert!(out.trace.len() >= 1);
+                        prop_assert!(!out.trace.is_empty());
                     }
                 }
             }

@@ -213,7 +213,7 @@ fn error_stats(
         iae += a * dt;
         itae += t[i] * a * dt;
         max_abs = max_abs.max(a);
-        if !(a <= tol) {
+        if a.is_nan() || a > tol {
             last_out = Some(i);
         }
         if t[i] >= tail_start {

@@ -99,6 +99,9 @@ pub struct Simulation {
     row: Vec<f64>,
 }
 
+/// Where [`Simulation::tick`] sends trace rows.
+pub type RowSink<'a> = &'a mut dyn FnMut(&[f64]);
+
 /// What one [`Simulation::tick`] did.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Tick {
@@ -192,7 +195,7 @@ impl Simulation {
 
     /// Runs the stages of one plant step (see the module docs); `sink`, if
     /// given, receives the trace rows of this step.
-    pub fn tick(&mut self, mut sink: Option<&mut dyn FnMut(&[f64])>) -> Tick {
+    pub fn tick(&mut self, mut sink: Option<RowSink<'_>>) -> Tick {
         let k = self.k;
         let t = k as f64 * self.dt;
         let recording = sink.is_some() && k % self.record_every == 0;
