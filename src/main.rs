@@ -144,19 +144,7 @@ fn sweep_failure(e: skidpad::sweep::SweepError) -> Failure {
 
 /// Loads a world from a file path or a built-in name.
 fn load(spec: &str) -> Result<World, Failure> {
-    let path = Path::new(spec);
-    if path.exists() {
-        return Ok(world::load_world(path)?);
-    }
-    if let Some(text) = builtin::find(spec) {
-        return Ok(world::parse_world(text, spec)?);
-    }
-    Err(Failure {
-        code: 2,
-        error: anyhow::anyhow!(
-            "{spec}: no such file and no built-in world of that name (`skidpad worlds` lists them)"
-        ),
-    })
+    Ok(world::resolve_world(spec)?)
 }
 
 fn cmd_validate(files: &[String]) -> u8 {

@@ -1,19 +1,8 @@
 //! The `skidpad` binary: exit codes, messages and the files it writes.
 
+mod common;
+use common::{skidpad, text};
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn skidpad(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_skidpad"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
 
 fn worlds() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds")

@@ -2,9 +2,8 @@
 //! comparison, determinism and the command line.
 
 mod common;
+use common::{skidpad, text};
 
-use std::path::Path;
-use std::process::{Command as Process, Output};
 use std::sync::OnceLock;
 
 use skidpad::compare::{
@@ -291,18 +290,6 @@ fn bad_compare_options_are_refused() {
     };
     let e = compare_world(&w, &opts).unwrap_err().to_string();
     assert!(e.contains("window_spacing"), "{e}");
-}
-
-fn skidpad(args: &[&str], dir: &Path) -> Output {
-    Process::new(env!("CARGO_BIN_EXE_skidpad"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
 }
 
 #[test]

@@ -2,7 +2,8 @@
 //! resume from the journal, failing runs as rows, and the CLI's exit codes.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+use common::{skidpad, text};
 
 use serde_json::{Value, json};
 use skidpad::sweep::path::{get_path, merge_patch, set_path};
@@ -415,18 +416,6 @@ fn shipped_friction_sweep_plans_60_runs_that_validate() {
     }
     assert_eq!(plan.run(0).params, vec![json!(0.05)]);
     assert_eq!(plan.run(19).params, vec![json!(1.0)]);
-}
-
-fn skidpad(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_skidpad"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
 }
 
 #[test]

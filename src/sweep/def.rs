@@ -10,7 +10,7 @@ use super::SweepError;
 use super::path::{canonical_json, merge_patch, set_path};
 use super::spec::{Spec, fnv1a, parse_spec};
 use super::table::Thresholds;
-use crate::world::builtin;
+use crate::world::world_source;
 
 /// The name of the single variant of a sweep that defines none.
 pub const BASE_VARIANT: &str = "base";
@@ -98,27 +98,7 @@ pub fn load_world_value(
     spec: &str,
     base_dir: Option<&Path>,
 ) -> Result<(Value, String), SweepError> {
-    let path = match base_dir {
-        Some(d) => d.join(spec),
-        None => Path::new(spec).to_path_buf(),
-    };
-    let (text, origin) = if path.is_file() {
-        let text = std::fs::read_to_string(&path).map_err(|e| SweepError::Input {
-            origin: path.display().to_string(),
-            message: format!("cannot read: {e}"),
-        })?;
-        (text, path.display().to_string())
-    } else if let Some(text) = builtin::find(spec) {
-        (text.to_string(), spec.to_string())
-    } else {
-        return Err(SweepError::Input {
-            origin: spec.to_string(),
-            message: format!(
-                "no such file{} and no built-in world of that name (`skidpad worlds` lists them)",
-                base_dir.map_or(String::new(), |d| format!(" (looked in {})", d.display()))
-            ),
-        });
-    };
+    let (text, origin) = world_source(spec, base_dir)?;
     let value: Value = serde_json::from_str(&text).map_err(|e| SweepError::Input {
         origin: origin.clone(),
         message: format!("not JSON: {e}"),

@@ -120,13 +120,16 @@ pub enum SweepError {
     /// A plot could not be drawn.
     #[error(transparent)]
     Plot(#[from] PlotError),
+    /// The world cannot be found or read.
+    #[error(transparent)]
+    World(#[from] crate::world::WorldError),
 }
 
 impl SweepError {
     /// The `skidpad` exit code: 2 for bad input (a usage error), 1 otherwise.
     pub fn exit_code(&self) -> u8 {
         match self {
-            SweepError::Input { .. } | SweepError::Merge { .. } => 2,
+            SweepError::Input { .. } | SweepError::Merge { .. } | SweepError::World(_) => 2,
             _ => 1,
         }
     }

@@ -12,6 +12,16 @@ pub enum WorldError {
         /// The system's message.
         message: String,
     },
+    /// Neither a readable file nor the name of a built-in world.
+    #[error(
+        "{spec}: no such file{looked_in} and no built-in world of that name (`skidpad worlds` lists them)"
+    )]
+    NotFound {
+        /// What was asked for.
+        spec: String,
+        /// ` (looked in DIR)` when a base folder was used, else empty.
+        looked_in: String,
+    },
     /// Not JSON, or JSON that does not fit the format (unknown field, wrong type).
     #[error("{origin}: {path}: {message}")]
     Parse {
@@ -72,7 +82,7 @@ impl WorldError {
     /// The field path the error is about, if any.
     pub fn path(&self) -> Option<&str> {
         match self {
-            WorldError::Io { .. } => None,
+            WorldError::Io { .. } | WorldError::NotFound { .. } => None,
             WorldError::Parse { path, .. } | WorldError::Invalid { path, .. } => Some(path),
         }
     }

@@ -29,6 +29,37 @@ pub fn parse_world(text: &str, origin: &str) -> Result<World, WorldError> {
     Ok(world)
 }
 
+/// The JSON text of a world named on a command line or in a sweep file: a file
+/// path (relative to `base_dir` when given) if such a file exists, else the
+/// name of a built-in world. Returns the text and its origin for messages.
+pub fn world_source(
+    spec: &str,
+    base_dir: Option<&std::path::Path>,
+) -> Result<(String, String), WorldError> {
+    let path = base_dir.map_or_else(|| std::path::PathBuf::from(spec), |d| d.join(spec));
+    if path.is_file() {
+        let origin = path.display().to_string();
+        let text = std::fs::read_to_string(&path).map_err(|e| WorldError::Io {
+            origin: origin.clone(),
+            message: e.to_string(),
+        })?;
+        return Ok((text, origin));
+    }
+    match builtin::find(spec) {
+        Some(text) => Ok((text.to_string(), spec.to_string())),
+        None => Err(WorldError::NotFound {
+            spec: spec.to_string(),
+            looked_in: base_dir.map_or(String::new(), |d| format!(" (looked in {})", d.display())),
+        }),
+    }
+}
+
+/// Resolves ([`world_source`]), parses and validates a world.
+pub fn resolve_world(spec: &str) -> Result<World, WorldError> {
+    let (text, origin) = world_source(spec, None)?;
+    parse_world(&text, &origin)
+}
+
 /// Reads, parses and validates a world file.
 pub fn load_world(path: &std::path::Path) -> Result<World, WorldError> {
     let origin = path.display().to_string();

@@ -46,3 +46,17 @@ pub fn rms_from(trace: &Trace, from: f64, f: impl Fn(usize) -> f64) -> f64 {
     let v: Vec<f64> = (0..t.len()).filter(|&i| t[i] >= from).map(f).collect();
     (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt()
 }
+
+/// Runs the `skidpad` binary with `args` in `dir`.
+pub fn skidpad(args: &[&str], dir: &std::path::Path) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_skidpad"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+/// Output bytes as text.
+pub fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
