@@ -176,8 +176,7 @@ fn injection_layer(c: &mut Criterion) {
         b.iter(|| {
             let t = k as f64 * DT;
             k += 1;
-            let heading = p.measure().theta;
-            inj.before_step(t, DT, heading, &mut p);
+            inj.before_step(t, DT, &mut p);
             let c = inj.actuate(t, black_box(Command { v: 1.0, w: 0.5 }));
             black_box((c, inj.sense(t, p.measure())))
         })

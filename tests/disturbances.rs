@@ -35,8 +35,7 @@ fn drive(
     let mut out = Vec::with_capacity(n);
     for k in 0..n {
         let t = p.time();
-        let heading = p.measure().theta;
-        inj.before_step(t, DT, heading, p);
+        inj.before_step(t, DT, p);
         let c = inj.actuate(t, cmd);
         p.step(c, DT).expect("no divergence");
         let _ = k;
@@ -198,7 +197,7 @@ fn a_patch_appears_and_moves_where_it_is_told() {
     let mut seen = Vec::new();
     for _ in 0..2500 {
         let t = p.time();
-        inj.before_step(t, DT, 0.0, &mut p);
+        inj.before_step(t, DT, &mut p);
         p.step(Command::default(), DT).unwrap();
         seen.push((t, p.wheel_states()[0].mu_ground));
     }

@@ -384,13 +384,14 @@ impl Injector {
     /// Traction, forces, impulses, wheel faults and torque limits for the plant
     /// step that starts at `t`. Does nothing on a plant that is not rapier
     /// (validation refuses such worlds; this keeps hand-built ones harmless).
-    pub fn before_step(&mut self, t: f64, dt: f64, heading: f64, plant: &mut dyn Plant) {
+    pub fn before_step(&mut self, t: f64, dt: f64, plant: &mut dyn Plant) {
         if !self.has_plant_items {
             return;
         }
         let Some(p) = plant.as_rapier_mut() else {
             return;
         };
+        let heading = p.measure().theta; // for body-frame forces and impulses
         let base_torque = *self.base_torque.get_or_insert_with(|| p.torque_limits());
         if self.has_patches && self.base_patches.is_none() {
             self.base_patches = Some(p.ground().patches.clone());

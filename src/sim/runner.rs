@@ -202,11 +202,7 @@ impl Simulation {
         if k % self.control_every == 0 {
             // sense
             let truth_m = self.plant.measure();
-            let m = if self.injector.is_empty() {
-                truth_m
-            } else {
-                self.injector.sense(t, truth_m)
-            };
+            let m = self.injector.sense(t, truth_m);
             // reference
             let r = self.reference.sample(t);
             let (errors, rates) = errors_and_rates(&m, &r);
@@ -234,13 +230,9 @@ impl Simulation {
             // actuate
             self.applied = self.plant.saturate(self.out.command);
             self.out.command = self.applied;
-            self.plant_cmd = if self.injector.is_empty() {
-                self.applied
-            } else {
-                self.injector.actuate(t, self.applied)
-            };
+            self.plant_cmd = self.injector.actuate(t, self.applied);
             // the trace records the true pose and its errors
-            let true_errors = if self.injector.is_empty() {
+            let true_errors = if m == truth_m {
                 errors
             } else {
                 errors_and_rates(&truth_m, &r).0
@@ -273,11 +265,7 @@ impl Simulation {
             return Tick::Done;
         }
         // step (disturbances on traction, forces and motors first)
-        if !self.injector.is_empty() {
-            let heading = self.plant.measure().theta;
-            self.injector
-                .before_step(t, self.dt, heading, self.plant.as_mut());
-        }
+        self.injector.before_step(t, self.dt, self.plant.as_mut());
         if let Err(e) = self.plant.step(self.plant_cmd, self.dt) {
             self.k = k + 1;
             return Tick::Stopped(Stop {
