@@ -122,9 +122,9 @@ pub fn summary_table(s: &Summary) -> String {
         w.name,
         w.duration,
         w.dt,
-        plant_name(w),
-        observer_name(w),
-        controller_name(w)
+        w.plant.kind(),
+        w.observer.kind(),
+        w.controller.kind()
     );
     match &s.outcome.stopped {
         None => {
@@ -226,32 +226,4 @@ pub fn summary_table(s: &Summary) -> String {
         );
     }
     o
-}
-
-fn plant_name(w: &crate::world::World) -> &'static str {
-    match w.plant {
-        crate::world::PlantSpec::Kinematic { .. } => "kinematic",
-        crate::world::PlantSpec::Rapier(_) => "rapier",
-    }
-}
-
-fn observer_name(w: &crate::world::World) -> &'static str {
-    match w.observer {
-        crate::world::ObserverSpec::PredefinedTime { .. } => "predefined_time",
-        crate::world::ObserverSpec::Eso { .. } => "eso",
-        crate::world::ObserverSpec::Oracle => "oracle",
-    }
-}
-
-fn controller_name(w: &crate::world::World) -> &'static str {
-    match w.controller {
-        crate::world::ControllerSpec::Paper {
-            redesign: false, ..
-        } => "paper",
-        crate::world::ControllerSpec::Paper { redesign: true, .. } => {
-            "paper (Section 3.3 redesign)"
-        }
-        crate::world::ControllerSpec::Point { .. } => "point",
-        crate::world::ControllerSpec::Kanayama { .. } => "kanayama",
-    }
 }

@@ -7,7 +7,6 @@
 use serde::Serialize;
 
 use super::runner::{RunOutput, Stop};
-use super::trace::Trace;
 use crate::world::{Bounds, ControllerSpec, ObserverSpec, ReferenceSpec, World};
 
 /// Statistics of one error signal `e(t) − target`.
@@ -185,16 +184,6 @@ pub struct Summary {
     pub checks: Vec<Check>,
 }
 
-struct Cols<'a> {
-    trace: &'a Trace,
-}
-
-impl Cols<'_> {
-    fn get(&self, name: &str) -> Vec<f64> {
-        self.trace.column(name).unwrap_or_default()
-    }
-}
-
 fn error_stats(
     t: &[f64],
     e: &[f64],
@@ -273,18 +262,12 @@ fn rms_max_after(t: &[f64], e: &[f64], after: f64) -> (f64, f64) {
     )
 }
 
-fn estimate_stats(
-    t: &[f64],
-    est: &[f64],
-    truth: &[f64],
-    bound: Option<f64>,
-    t02: f64,
-) -> EstimateStats {
-    let e: Vec<f64> = est.iter().zip(truth).map(|(a, b)| a - b).collect();
+/// `e` is the estimation error `estimate − truth` per row.
+fn estimate_stats(t: &[f64], e: &[f64], bound: Option<f64>, t02: f64) -> EstimateStats {
     let after = bound.unwrap_or(1.0);
-    let (rms, max_abs) = rms_max_after(t, &e, after);
-    let (rms_all, _) = rms_max_after(t, &e, f64::NEG_INFINITY);
-    let (rms_after_t02, _) = rms_max_after(t, &e, t02);
+    let (rms, max_abs) = rms_max_after(t, e, after);
+    let (rms_all, _) = rms_max_after(t, e, f64::NEG_INFINITY);
+    let (rms_after_t02, _) = rms_max_after(t, e, t02);
     EstimateStats {
         bound,
         after,
@@ -349,10 +332,10 @@ fn tail_mean(t: &[f64], x: &[f64], from: f64) -> f64 {
 
 /// Scores a run of `world`.
 pub fn summarize(world: &World, run: &RunOutput) -> Summary {
-    let c = Cols { trace: &run.trace };
-    let t = c.get("t");
-    let (x_e, y_e, th_e) = (c.get("x_e"), c.get("y_e"), c.get("theta_e"));
-    let (eta_v, eta_w, mu) = (c.get("eta_v"), c.get("eta_w"), c.get("mu"));
+    let col = |name: &str| run.trace.column(name).unwrap_or_default();
+    let t = col("t");
+    let (x_e, y_e, th_e) = (col("x_e"), col("y_e"), col("theta_e"));
+    let (eta_v, eta_w, mu) = (col("eta_v"), col("eta_w"), col("mu"));
     let m = &world.metrics;
     let b = world.bounds();
     let tail = m.tail_start;
@@ -409,12 +392,19 @@ pub fn summarize(world: &World, run: &RunOutput) -> Summary {
         theta_e: error_stats(&t, &th_e, theta_target, m.tol_theta_e, tail),
     };
     let t02 = b.t02.unwrap_or(1.0);
+    let minus =
+        |a: Vec<f64>, b: &[f64]| -> Vec<f64> { a.iter().zip(b).map(|(x, y)| x - y).collect() };
+    let (err_v, err_w, err_mu) = (
+        minus(col("eta_v_hat"), &eta_v),
+        minus(col("eta_w_hat"), &eta_w),
+        minus(col("mu_hat"), &mu),
+    );
     let estimation = EstimateSet {
-        eta_v: estimate_stats(&t, &c.get("eta_v_hat"), &eta_v, b.t02, t02),
-        eta_w: estimate_stats(&t, &c.get("eta_w_hat"), &eta_w, b.t01, t02),
-        mu: estimate_stats(&t, &c.get("mu_hat"), &mu, b.t02, t02),
+        eta_v: estimate_stats(&t, &err_v, b.t02, t02),
+        eta_w: estimate_stats(&t, &err_w, b.t01, t02),
+        mu: estimate_stats(&t, &err_mu, b.t02, t02),
     };
-    let (v, w) = (c.get("v"), c.get("w"));
+    let (v, w) = (col("v"), col("w"));
     let rms = |x: &[f64]| {
         if x.is_empty() {
             f64::NAN
@@ -462,27 +452,25 @@ pub fn summarize(world: &World, run: &RunOutput) -> Summary {
                 });
             }
         };
-    let est_err =
-        |a: &str, b: &[f64]| -> Vec<f64> { c.get(a).iter().zip(b).map(|(x, y)| x - y).collect() };
     check(
         "eta_w estimate within tol_estimate after T01",
         b.t01,
         m.tol_estimate,
-        &est_err("eta_w_hat", &eta_w),
+        &err_w,
         &zero,
     );
     check(
         "mu estimate within tol_estimate after T02",
         b.t02,
         m.tol_estimate,
-        &est_err("mu_hat", &mu),
+        &err_mu,
         &zero,
     );
     check(
         "eta_v estimate within tol_estimate after T02",
         b.t02,
         m.tol_estimate,
-        &est_err("eta_v_hat", &eta_v),
+        &err_v,
         &zero,
     );
     let redesign = matches!(

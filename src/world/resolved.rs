@@ -228,6 +228,41 @@ pub struct Bounds {
     pub t05: Option<f64>,
 }
 
+impl PlantSpec {
+    /// The plant's name as written in world files.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            PlantSpec::Kinematic { .. } => "kinematic",
+            PlantSpec::Rapier(_) => "rapier",
+        }
+    }
+}
+
+impl ObserverSpec {
+    /// The observer's name as written in world files.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ObserverSpec::PredefinedTime { .. } => "predefined_time",
+            ObserverSpec::Eso { .. } => "eso",
+            ObserverSpec::Oracle => "oracle",
+        }
+    }
+}
+
+impl ControllerSpec {
+    /// The controller's name for tables (`paper` with its Section 3.3 option shown).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ControllerSpec::Paper {
+                redesign: false, ..
+            } => "paper",
+            ControllerSpec::Paper { redesign: true, .. } => "paper (Section 3.3 redesign)",
+            ControllerSpec::Point { .. } => "point",
+            ControllerSpec::Kanayama { .. } => "kanayama",
+        }
+    }
+}
+
 impl World {
     /// Number of plant steps.
     pub fn steps(&self) -> usize {
