@@ -522,10 +522,15 @@ impl RapierPlant {
         h
     }
 
+    /// Wheel speeds `[(v − w b/2)/r, (v + w b/2)/r]` of a command, rad/s.
+    fn wheel_speeds(&self, cmd: Command) -> [f64; 2] {
+        let (r, half_b) = (self.robot.wheel_radius, 0.5 * self.robot.track);
+        [(cmd.v - cmd.w * half_b) / r, (cmd.v + cmd.w * half_b) / r]
+    }
+
     /// Wheel targets for a command, after fault and clamp, rad/s.
     fn targets(&self, cmd: Command) -> [f64; 2] {
-        let (r, half_b) = (self.robot.wheel_radius, 0.5 * self.robot.track);
-        let raw = [(cmd.v - cmd.w * half_b) / r, (cmd.v + cmd.w * half_b) / r];
+        let raw = self.wheel_speeds(cmd);
         let lim = self.robot.wheel_speed_limit;
         let mut out = [0.0; 2];
         for i in 0..2 {
@@ -811,11 +816,8 @@ impl Plant for RapierPlant {
     /// Scales both wheel targets by one factor so the faster stays within the
     /// wheel speed limit: the curvature `w/v` of the command is kept.
     fn saturate(&self, cmd: Command) -> Command {
-        let (r, half_b) = (self.robot.wheel_radius, 0.5 * self.robot.track);
-        let fastest = (cmd.v - cmd.w * half_b)
-            .abs()
-            .max((cmd.v + cmd.w * half_b).abs())
-            / r;
+        let [l, r] = self.wheel_speeds(cmd);
+        let fastest = l.abs().max(r.abs());
         let lim = self.robot.wheel_speed_limit;
         if fastest <= lim || !fastest.is_finite() {
             return cmd;
