@@ -202,3 +202,37 @@ fn oracle_and_eso_observers_close_the_loop() {
         assert!(s.errors.theta_e.tail_max_abs < 0.01, "{obs}");
     }
 }
+
+#[test]
+fn implicit_discretisation_removes_the_sign_terms_chattering() {
+    // README: on paper-fig7 the implicit Φ takes TV(w) from ~23 000 to ~7 rad/s
+    // and the estimation errors down 10–100× against explicit Euler of the law.
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/worlds/paper-fig7.json"
+    ))
+    .unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["controller"]["discretization"] = serde_json::json!("explicit");
+    v["observer"]["discretization"] = serde_json::json!("explicit");
+    let (_, explicit) = run(&world_from(&v.to_string()));
+    let (_, implicit) = run(&world("paper-fig7"));
+    assert!(
+        explicit.control.tv_w > 1000.0 * implicit.control.tv_w,
+        "{} vs {}",
+        explicit.control.tv_w,
+        implicit.control.tv_w
+    );
+    for (e, i) in [
+        (
+            explicit.estimation.eta_w.max_abs,
+            implicit.estimation.eta_w.max_abs,
+        ),
+        (
+            explicit.estimation.mu.max_abs,
+            implicit.estimation.mu.max_abs,
+        ),
+    ] {
+        assert!(e > 10.0 * i, "explicit {e}, implicit {i}");
+    }
+}
